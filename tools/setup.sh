@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libpcl-dev liboctomap-dev libtbb-dev libspdlog-dev libfmt-dev
   libqhull-dev libyaml-cpp-dev libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libassimp-dev
   python3 python3-matplotlib python3-numpy
+  nlohmann-json3-dev
 )
 
 missing=()
