@@ -10,7 +10,8 @@ find_package(Threads REQUIRED)
 option(TOPEX_RT_TSAN "Build topex_rt and test_rt with -fsanitize=thread" OFF)
 
 add_library(topex_rt STATIC
-  src/doorbell.cpp)
+  src/doorbell.cpp
+  src/stage_thread.cpp)
 target_include_directories(topex_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(topex_rt PUBLIC cxx_std_20)
 target_link_libraries(topex_rt PUBLIC Threads::Threads spdlog::spdlog)

@@ -9,4 +9,5 @@ topex_add_test(test_rt
     test_spsc_ring.cpp
     test_latency_histogram.cpp
     test_clock_doorbell.cpp
+    test_stage_thread.cpp
   DEPS topex_rt Threads::Threads)
