@@ -9,8 +9,10 @@ packages=(
   libeigen3-dev libpcl-dev liboctomap-dev libtbb-dev libspdlog-dev libfmt-dev
   libqhull-dev libyaml-cpp-dev libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libassimp-dev
   python3 python3-matplotlib python3-numpy
-  nlohmann-json3-dev
+  nlohmann-json3-dev nodejs
 )
+# Some nodejs builds bundle npm and conflict with Debian's npm package: ask for it only if absent.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -24,6 +26,12 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 else
   echo "setup: all packages present"
+fi
+
+# node-mavlink, the independent implementation the MAVLink codec is cross-checked against.
+if [ ! -d tools/mavlink_peer/node_modules ]; then
+  echo "setup: installing the MAVLink cross-check peer (npm ci in tools/mavlink_peer)"
+  (cd tools/mavlink_peer && npm ci --no-audit --no-fund)
 fi
 
 werror=OFF

@@ -4,3 +4,13 @@ topex_add_test(test_mavlink_codec SOURCES test_codec.cpp DEPS topex_mavlink)
 topex_add_test(test_mavlink_datagram_parser SOURCES test_datagram_parser.cpp DEPS topex_mavlink)
 topex_add_test(test_mavlink_vectors SOURCES test_vectors.cpp
   DEPS topex_mavlink nlohmann_json::nlohmann_json)
+
+# The node-mavlink cross-check skips itself when node or tools/mavlink_peer/node_modules is absent.
+find_program(TOPEX_NODE_EXECUTABLE node)
+if(NOT TOPEX_NODE_EXECUTABLE)
+  set(TOPEX_NODE_EXECUTABLE "")
+endif()
+topex_add_test(test_mavlink_node_peer SOURCES test_node_peer.cpp
+  DEPS topex_mavlink nlohmann_json::nlohmann_json)
+target_compile_definitions(test_mavlink_node_peer PRIVATE
+  TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
