@@ -10,6 +10,8 @@ find_package(Threads REQUIRED)
 option(TOPEX_RT_TSAN "Build topex_rt and test_rt with -fsanitize=thread" OFF)
 
 add_library(topex_rt STATIC
+  src/async_logger.cpp
+  src/deadline_monitor.cpp
   src/doorbell.cpp
   src/stage_thread.cpp)
 target_include_directories(topex_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

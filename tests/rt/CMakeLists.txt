@@ -10,4 +10,5 @@ topex_add_test(test_rt
     test_latency_histogram.cpp
     test_clock_doorbell.cpp
     test_stage_thread.cpp
+    test_deadline_monitor.cpp
   DEPS topex_rt Threads::Threads)

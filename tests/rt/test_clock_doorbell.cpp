@@ -107,7 +107,7 @@ TEST(Doorbell, RingWakesASleepingWaiterPromptly) {
 }
 
 // Producer pushes n items, ringing after each; the consumer follows the token / try_pop /
-// wait pattern with a long timeout. A lost wake-up shows as a timed-out wait.
+// wait pattern with a long timeout. A lost wake-up shows as a wait that lasts the whole timeout.
 TEST(DoorbellConcurrent, NoLostWakeups) {
   constexpr std::uint64_t kN = 200'000;
   SpscRing<std::uint64_t> ring(16);
@@ -124,7 +124,9 @@ TEST(DoorbellConcurrent, NoLostWakeups) {
         ++received;
         continue;
       }
-      if (!bell.wait(token, 2s) && bell.token() == token && ring.empty()) {
+      // wait() may return early without a ring (EINTR); only a full timeout is a lost ring.
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!bell.wait(token, 2s) && std::chrono::steady_clock::now() - t0 >= 2s) {
         ++timeouts;
         if (timeouts > 3) {
           return;  // the test has failed; don't hang

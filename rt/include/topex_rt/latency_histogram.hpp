@@ -46,9 +46,9 @@ struct HistogramLayout {
       return kBuckets - 1;
     }
     const int k = std::bit_width(ns) - 1;  // ns in [2^k, 2^(k+1))
+    const auto octave = static_cast<std::uint64_t>(k - kFirstOctave);
     const std::uint64_t sub = (ns >> (k - kSubBucketBits)) - kSubBuckets;
-    return static_cast<std::size_t>(kSubBuckets * (1 + static_cast<std::uint64_t>(k - kFirstOctave)) +
-                                    sub);
+    return static_cast<std::size_t>(kSubBuckets * (1 + octave) + sub);
   }
 
   /// Smallest value in bucket i.
