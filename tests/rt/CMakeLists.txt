@@ -12,3 +12,8 @@ topex_add_test(test_rt
     test_stage_thread.cpp
     test_deadline_monitor.cpp
   DEPS topex_rt Threads::Threads)
+
+# Zero-allocation checks: replaces global operator new/delete in this executable only.
+topex_add_test(test_rt_alloc
+  SOURCES test_alloc.cpp
+  DEPS topex_rt topex_rt_alloc_counter Threads::Threads)
