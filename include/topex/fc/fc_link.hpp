@@ -1,0 +1,170 @@
+#pragma once
+// The flight-controller link as a plain state machine: datagrams and the time come in as
+// arguments, frames due on the wire come out. No sockets, threads or clocks of its own; the
+// caller owns the UDP socket and the loop. The NED <-> ENU conversion happens here and only here:
+// everything this class takes or gives is ENU (z up), everything on the wire is NED.
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "topex/fc/bounded_queue.hpp"
+#include "topex/mavlink/datagram_parser.hpp"
+#include "topex/mavlink/frame.hpp"
+#include "topex/mavlink/messages.hpp"
+#include "topex/mavlink/sender.hpp"
+
+namespace topex::fc {
+
+// Same type as topex::rt::TimePoint, so the pipeline's clocks feed it directly.
+using TimePoint = std::chrono::steady_clock::time_point;
+
+struct FcLinkConfig {
+  std::uint8_t sysid = 1;          // ours: a companion computer shares its vehicle's system id
+  std::uint8_t compid = 191;       // MAV_COMP_ID_ONBOARD_COMPUTER
+  std::uint8_t target_sysid = 1;   // the autopilot; HEARTBEAT and pose count only from it
+  std::uint8_t target_compid = 1;  // MAV_COMP_ID_AUTOPILOT1
+  double setpoint_rate_hz = 10.0;  // at least 2: PX4 leaves offboard below 2 Hz
+  double heartbeat_rate_hz = 1.0;
+  double heartbeat_timeout_s = 3.0;    // the FC counts as lost this long after its last HEARTBEAT
+  double odometry_preference_s = 1.0;  // LOCAL_POSITION_NED is ignored this long after ODOMETRY
+  std::size_t status_queue = 16;       // STATUSTEXT lines waiting; the oldest is dropped when full
+  std::size_t status_per_poll = 4;     // at most this many STATUSTEXT frames per poll()
+  std::size_t command_queue = 8;       // COMMAND_LONG events waiting; the oldest is dropped
+};
+
+// Throws std::invalid_argument naming the field when a value is out of range.
+void validate(const FcLinkConfig& config);
+
+enum class PoseSource : std::uint8_t { kOdometry, kLocalPositionNed };
+
+// The vehicle's pose in the planner's ENU frame.
+struct VehiclePose {
+  Eigen::Vector3d position_enu = Eigen::Vector3d::Zero();  // m
+  double yaw_enu = 0.0;  // rad in (-π, π], counter-clockwise from east
+  bool has_yaw = false;  // false for LOCAL_POSITION_NED until an ATTITUDE arrives
+  PoseSource source = PoseSource::kLocalPositionNed;
+  TimePoint received{};          // local time of the datagram it came in
+  std::uint64_t fc_time_us = 0;  // the autopilot's stamp (time_usec, or time_boot_ms × 1000)
+};
+
+// Where the setpoint stream is sending the vehicle, in ENU.
+struct Target {
+  Eigen::Vector3d position_enu = Eigen::Vector3d::Zero();
+  double yaw_enu = 0.0;
+  bool has_yaw = true;  // a hold latched from a pose without yaw sends position only
+  bool hold = false;    // true: holding where the vehicle was, no goal set
+};
+
+// A COMMAND_LONG addressed to us (or broadcast), kept for the operator-command handler.
+struct CommandEvent {
+  mavlink::CommandLong command;
+  std::uint8_t from_sysid = 0;
+  std::uint8_t from_compid = 0;
+  TimePoint received{};
+};
+
+struct FcLinkCounters {
+  mavlink::ParseCounters parse;      // datagrams, decoded frames, rejections by reason
+  std::uint64_t foreign_frames = 0;  // decoded but neither from the FC nor a command for us
+  std::uint64_t fc_heartbeats = 0;
+  std::uint64_t poses = 0;             // accepted ODOMETRY / LOCAL_POSITION_NED
+  std::uint64_t poses_superseded = 0;  // LOCAL_POSITION_NED ignored while ODOMETRY streams
+  std::uint64_t attitudes = 0;
+  std::uint64_t poses_rejected_nonfinite = 0;  // NaN/inf position, yaw or quaternion
+  std::uint64_t odometry_bad_frame = 0;        // ODOMETRY in a frame_id we cannot convert
+  std::uint64_t commands = 0;
+  std::uint64_t commands_dropped = 0;  // queue full, oldest dropped
+  std::uint64_t goals_rejected_nonfinite = 0;
+  std::uint64_t status_dropped = 0;  // queue full, oldest dropped
+  std::uint64_t heartbeats_out = 0;
+  std::uint64_t setpoints_out = 0;
+  std::uint64_t status_out = 0;
+  std::uint64_t setpoints_skipped_no_pose = 0;  // neither goal nor pose yet: nothing safe to send
+};
+
+// One encoded frame ready for the socket.
+struct OutgoingFrame {
+  mavlink::FrameBuffer bytes{};
+  std::size_t size = 0;
+  std::uint32_t msgid = 0;
+  std::span<const std::uint8_t> view() const noexcept { return {bytes.data(), size}; }
+};
+
+// What one datagram held, for the caller's log line.
+struct DatagramSummary {
+  std::size_t frames = 0;
+  std::size_t rejected = 0;
+  std::optional<mavlink::RejectReason> first_reject;
+};
+
+class FcLink {
+ public:
+  // Validates the config (throws std::invalid_argument); reserves every buffer it will use.
+  explicit FcLink(FcLinkConfig config = {});
+
+  // Decodes one datagram received at `now` and updates the FC state. Never throws on bad input.
+  DatagramSummary onDatagram(std::span<const std::uint8_t> bytes, TimePoint now);
+
+  // The frames due at `now`: HEARTBEAT at heartbeat_rate_hz, the setpoint at setpoint_rate_hz,
+  // queued STATUSTEXT. The span is valid until the next poll(); allocates nothing.
+  std::span<const OutgoingFrame> poll(TimePoint now);
+
+  // Streams this goal from the next setpoint on. Non-finite input is refused (returns false,
+  // counted) and the previous goal or hold stays.
+  [[nodiscard]] bool setGoal(const Eigen::Vector3d& position_enu, double yaw_enu);
+  // Holds where the vehicle is when the next setpoint goes out (latched, so it does not drift
+  // along with the vehicle).
+  void clearGoal();
+  // Queues a STATUSTEXT (MAV_SEVERITY 0..7, higher is clamped to 7); text beyond 50 chars is cut.
+  void sendStatus(std::uint8_t severity, std::string_view text);
+  // The oldest COMMAND_LONG not yet taken.
+  std::optional<CommandEvent> popCommand();
+
+  const std::optional<VehiclePose>& pose() const noexcept { return pose_; }
+  // The goal or the latched hold; nullopt while holding with no pose yet.
+  std::optional<Target> target() const;
+  std::optional<TimePoint> lastFcHeartbeat() const noexcept { return last_fc_heartbeat_; }
+  const std::optional<mavlink::Heartbeat>& fcHeartbeat() const noexcept { return fc_heartbeat_; }
+  // True while the FC's last HEARTBEAT is at most heartbeat_timeout_s old.
+  bool fcAlive(TimePoint now) const noexcept;
+  FcLinkCounters counters() const noexcept;
+  const FcLinkConfig& config() const noexcept { return config_; }
+
+ private:
+  void handleFrame(const mavlink::Frame& frame, TimePoint now);
+  void onOdometry(const mavlink::Odometry& m, TimePoint now);
+  void onLocalPosition(const mavlink::LocalPositionNed& m, TimePoint now);
+  void onAttitude(const mavlink::Attitude& m);
+  void emitHeartbeat();
+  void emitSetpoint(TimePoint now);
+  static bool due(std::optional<TimePoint>& next, TimePoint now, std::chrono::nanoseconds period);
+
+  FcLinkConfig config_;
+  std::chrono::nanoseconds setpoint_period_;
+  std::chrono::nanoseconds heartbeat_period_;
+  mavlink::DatagramParser parser_;
+  mavlink::Sender sender_;
+  FcLinkCounters counters_;
+
+  std::optional<TimePoint> start_;  // first call: the origin of time_boot_ms
+  std::optional<TimePoint> next_heartbeat_;
+  std::optional<TimePoint> next_setpoint_;
+  std::optional<TimePoint> last_odometry_;
+  std::optional<TimePoint> last_fc_heartbeat_;
+  std::optional<mavlink::Heartbeat> fc_heartbeat_;
+  std::optional<VehiclePose> pose_;
+  std::optional<double> attitude_yaw_enu_;
+  std::optional<Target> goal_;
+  std::optional<Target> hold_;
+
+  BoundedQueue<mavlink::StatusText> status_;
+  BoundedQueue<CommandEvent> commands_;
+  std::vector<OutgoingFrame> out_;  // reserved at construction, refilled by each poll()
+};
+
+}  // namespace topex::fc
