@@ -7,6 +7,10 @@
 #include <vector>
 
 #include "topex/fc/endpoint.hpp"
+#include "topex/fc/fc_link.hpp"
+#include "topex/mavlink/codec.hpp"
+#include "topex/mavlink/datagram_parser.hpp"
+#include "topex/mavlink/sender.hpp"
 #include "topex/fc/udp_socket.hpp"
 
 namespace topex::fc {
@@ -119,6 +123,61 @@ TEST(Udp, MovedFromSocketIsEmpty) {
   UdpSocket b(std::move(a));
   EXPECT_EQ(b.fd(), fd);
   EXPECT_EQ(a.fd(), -1);  // NOLINT(bugprone-use-after-move): checking the moved-from state
+}
+
+// The loop the daemon runs, over loopback: an autopilot socket streams pose and heartbeat, the
+// link answers to where they came from with its heartbeat and setpoints.
+TEST(Udp, FcLinkOverLoopback) {
+  namespace mav = topex::mavlink;
+  UdpSocket autopilot("127.0.0.1:0");
+  UdpSocket companion("127.0.0.1:0");
+  FcLink link;
+  mav::Sender fc(1, 1);
+  mav::Odometry od;
+  od.x = 1;
+  od.y = 2;
+  od.z = -3;
+  od.q = {1, 0, 0, 0};
+  od.frame_id = 1;
+  mav::FrameBuffer buf{};
+  std::size_t n = fc.encode(od, buf);
+  ASSERT_EQ(autopilot.sendTo(std::span(buf).first(n), companion.localAddress()).status,
+            IoStatus::kOk);
+  n = fc.encode(mav::Heartbeat{0, 2, 12, 0, 4, 3}, buf);
+  ASSERT_EQ(autopilot.sendTo(std::span(buf).first(n), companion.localAddress()).status,
+            IoStatus::kOk);
+
+  std::array<std::uint8_t, 2048> rx{};
+  const TimePoint now = std::chrono::steady_clock::now();
+  std::optional<Ipv4Address> peer;
+  for (int got = 0; got < 2;) {
+    const RecvResult r = recvWithin(companion, rx);
+    ASSERT_EQ(r.status, IoStatus::kOk);
+    link.onDatagram(std::span(rx).first(r.size), now);
+    peer = r.from;
+    ++got;
+  }
+  EXPECT_TRUE(link.fcAlive(now));
+  ASSERT_TRUE(link.pose());
+  EXPECT_EQ(link.pose()->position_enu, Eigen::Vector3d(2, 1, 3));
+
+  for (const OutgoingFrame& f : link.poll(now)) {
+    ASSERT_EQ(companion.sendTo(f.view(), *peer).status, IoStatus::kOk);
+  }
+  mav::DatagramParser parser;
+  std::vector<std::uint32_t> ids;
+  for (int i = 0; i < 2; ++i) {
+    const RecvResult r = recvWithin(autopilot, rx);
+    ASSERT_EQ(r.status, IoStatus::kOk);
+    for (const auto& f : parser.parse(std::span(rx).first(r.size)).frames) {
+      ids.push_back(f.header.msgid);
+      if (const auto sp = mav::decodeMessage<mav::SetPositionTargetLocalNed>(f)) {
+        EXPECT_EQ(sp->x, 1.0f);  // holding at the reported NED position
+        EXPECT_EQ(sp->z, -3.0f);
+      }
+    }
+  }
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{0, 84}));
 }
 
 }  // namespace
