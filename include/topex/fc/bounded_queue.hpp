@@ -10,6 +10,7 @@
 
 namespace topex::fc {
 
+// Fixed-capacity FIFO that drops its oldest element when full.
 template <class T>
 class BoundedQueue {
  public:

@@ -23,6 +23,7 @@ namespace topex::fc {
 // Same type as topex::rt::TimePoint, so the pipeline's clocks feed it directly.
 using TimePoint = std::chrono::steady_clock::time_point;
 
+// The link's parameters with their defaults; validate() says which one is out of range.
 struct FcLinkConfig {
   std::uint8_t sysid = 1;          // ours: a companion computer shares its vehicle's system id
   std::uint8_t compid = 191;       // MAV_COMP_ID_ONBOARD_COMPUTER
@@ -68,6 +69,7 @@ struct CommandEvent {
   TimePoint received{};
 };
 
+// Every input and output of the link, counted, for the status readout and log lines.
 struct FcLinkCounters {
   mavlink::ParseCounters parse;      // datagrams, decoded frames, rejections by reason
   std::uint64_t foreign_frames = 0;  // decoded but neither from the FC nor a command for us
@@ -102,6 +104,7 @@ struct DatagramSummary {
   std::optional<mavlink::RejectReason> first_reject;
 };
 
+// One MAVLink link to one autopilot: state in, streams out, driven by the caller's loop.
 class FcLink {
  public:
   // Validates the config (throws std::invalid_argument); reserves every buffer it will use.

@@ -21,6 +21,7 @@ namespace topex::mavlink {
 // The largest UDP payload over IPv4; anything longer did not come off a socket intact.
 inline constexpr std::size_t kMaxDatagramLen = 65507;
 
+// What a parser has seen since construction (or resetCounters()).
 struct ParseCounters {
   std::uint64_t datagrams = 0;
   std::uint64_t frames = 0;         // decoded, signed ones included
@@ -49,7 +50,7 @@ struct ParsedDatagram {
   std::vector<Rejection> rejections;
 };
 
-// Stateful only in its counters; one per link.
+// Decodes datagrams into frames for one link; its only state is the counters.
 class DatagramParser {
  public:
   using Lookup = const MessageInfo* (*)(std::uint32_t) noexcept;

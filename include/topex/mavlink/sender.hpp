@@ -8,6 +8,7 @@
 
 namespace topex::mavlink {
 
+// Encodes frames as one component, numbering them.
 class Sender {
  public:
   Sender(std::uint8_t sysid, std::uint8_t compid) noexcept : sysid_(sysid), compid_(compid) {}
