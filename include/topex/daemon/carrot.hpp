@@ -1,0 +1,23 @@
+#pragma once
+// The setpoint the daemon streams to the autopilot: a point a little ahead of the vehicle along
+// the planner's path, so that the autopilot's straight-line position controller follows the
+// path's corners instead of cutting from the vehicle to the far goal through a wall.
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace topex::daemon {
+
+struct Carrot {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // ENU, m
+  double yaw = 0.0;                                    // ENU, rad: facing along the path
+};
+
+// The point `lookahead` metres of arc length along `path` beyond the path point closest to
+// `position` (clamped to the path's end), facing from `position` toward it; with less than
+// 0.2 m to go horizontally the yaw is `current_yaw`. An empty path holds at `position`.
+Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& position,
+                   double current_yaw, double lookahead);
+
+}  // namespace topex::daemon

@@ -1,0 +1,88 @@
+#pragma once
+// The daemon's own settings (the `daemon:` section of the YAML config): where the autopilot is,
+// how the stage threads run, the deadline budgets and the ring edges. The core's settings stay
+// in TopexConfig; loadDaemonFiles reads both from the same file.
+
+#include "topex/config/config.hpp"
+#include "topex_rt/overflow_policy.hpp"
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+namespace topex::daemon {
+
+// How one stage thread runs and the service-time budget it is held to.
+struct StageSettings {
+  double budget_ms = 50.0;  // per message; more is a deadline miss
+  int core = -1;            // CPU to pin to; -1 = not pinned
+  int fifo_priority = 0;    // SCHED_FIFO 1..99; 0 = normal scheduling
+};
+
+// One bounded edge between two threads.
+struct RingSettings {
+  std::size_t capacity = 4;                                  // messages (rounded up to 2^k)
+  rt::OverflowPolicy policy = rt::OverflowPolicy::DropOldest;  // what a full edge does
+};
+
+// The MAVLink link to the autopilot. The default ports are PX4 SITL's offboard pair: PX4 sends
+// to 14540 (we bind it) and listens on 14580 (we send there).
+struct FcSettings {
+  std::string bind = "127.0.0.1:14540";  // local HOST:PORT we receive on (port 0: any)
+  std::string send = "127.0.0.1:14580";  // HOST:PORT of the autopilot
+  int sysid = 1;                         // ours: a companion computer shares its vehicle's id
+  int compid = 191;                      // MAV_COMP_ID_ONBOARD_COMPUTER
+  int target_sysid = 1;                  // the autopilot
+  int target_compid = 1;                 // MAV_COMP_ID_AUTOPILOT1
+  double setpoint_rate_hz = 10.0;        // ≥ 2: PX4 leaves offboard below 2 Hz
+  double heartbeat_rate_hz = 1.0;
+  double heartbeat_timeout_s = 3.0;      // the FC counts as lost this long after its HEARTBEAT
+  double setpoint_lookahead = 1.5;       // m, the setpoint leads the vehicle this far along the path
+  double poll_interval_ms = 2.0;         // longest sleep of the link thread between polls
+  double status_period_s = 5.0;          // at most one deadline-miss STATUSTEXT per period
+  double log_period_s = 5.0;             // at most one bad-input log line per period
+};
+
+struct DaemonConfig {
+  std::string sensor = "sim";  // sensor source; v1 has the built-in simulator only
+  std::string world = "cave";  // sim: world name or file, as `topex sim --world`
+  double duration_s = 0.0;     // s of running before a clean stop; 0 = until SIGINT/SIGTERM
+  std::string stats_path;      // stats JSON written at stop; empty = none
+  FcSettings fc;
+  StageSettings sensor_stage{.budget_ms = 30.0};  // sim: vehicle step + one LiDAR scan
+  StageSettings planning{.budget_ms = 80.0};      // Explorer::step on one scan
+  StageSettings fc_link{.budget_ms = 2.0};        // receive, poll and send one round
+  double end_to_end_budget_ms = 100.0;  // scan sensor stamp -> setpoint handed to the socket
+  RingSettings scans{.capacity = 4, .policy = rt::OverflowPolicy::DropOldest};  // sensor -> planning
+  RingSettings plans{.capacity = 2, .policy = rt::OverflowPolicy::KeepLatest};  // planning -> link, sim
+  // ms; a scan older than this when a newer one waits is shed (skipped) instead of planned on,
+  // so an overloaded planner catches up rather than falling behind. 0 = never shed.
+  double shed_age_ms = 200.0;
+  double report_period_s = 10.0;  // deadline-monitor and stats log lines at most this often
+};
+
+// A bad daemon setting; what() names the file, the key and the reason.
+class DaemonConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Both halves of one config file.
+struct DaemonFiles {
+  TopexConfig core;
+  DaemonConfig daemon;
+};
+
+// Parses the `daemon:` mapping of `root_yaml` (absent: defaults). Throws DaemonConfigError.
+DaemonConfig parseDaemonConfig(const std::string& yaml_text, const std::string& origin);
+// Reads `path`: the core config through the shared loader (without the `daemon` key, which it
+// does not know) and the daemon section here. Throws ConfigError or DaemonConfigError.
+DaemonFiles loadDaemonFiles(const std::string& path);
+// Range checks that also apply to values set from the command line; throws DaemonConfigError
+// naming the key (origin prefixes it).
+void validate(const DaemonConfig& config, const std::string& origin);
+
+// "drop_oldest", "keep_latest", "reject".
+const char* policyName(rt::OverflowPolicy policy) noexcept;
+
+}  // namespace topex::daemon

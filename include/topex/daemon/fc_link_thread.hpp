@@ -1,0 +1,108 @@
+#pragma once
+// The flight-controller link's thread: owns the UDP socket and the FcLink state machine,
+// receives and counts what the autopilot sends, turns the newest plan into the setpoint it
+// streams, puts frames on the wire on time, and tells the operator about events in STATUSTEXT.
+
+#include "topex/daemon/daemon_config.hpp"
+#include "topex/daemon/pipeline.hpp"
+#include "topex/fc/fc_link.hpp"
+#include "topex/fc/udp_socket.hpp"
+#include "topex_rt/clock.hpp"
+#include "topex_rt/deadline_monitor.hpp"
+#include "topex_rt/stage_thread.hpp"
+
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stop_token>
+#include <vector>
+
+namespace topex::daemon {
+
+// What went over the link.
+struct FcThreadStats {
+  std::uint64_t datagrams_in = 0;
+  std::uint64_t frames_out = 0;    // handed to the socket successfully
+  std::uint64_t rejected = 0;      // malformed frames and truncated datagrams from the network
+  std::uint64_t send_errors = 0;
+  std::uint64_t recv_errors = 0;
+  std::uint64_t setpoints_out = 0;
+  std::uint64_t heartbeats_out = 0;
+  std::uint64_t status_out = 0;
+  // After stop() only:
+  std::optional<fc::FcLinkCounters> link;
+  std::optional<fc::VehiclePose> fc_pose;  // the pose the autopilot reported, if any
+  bool fc_alive = false;
+  std::optional<fc::Target> target;        // the last setpoint target
+};
+
+// The thread that speaks MAVLink to the autopilot over UDP.
+class FcLinkThread {
+ public:
+  // Binds the socket now, so address errors surface at start-up (fc::UdpError,
+  // fc::EndpointError). `monitor` must have a stage named "fc_link".
+  FcLinkThread(const DaemonConfig& config, const rt::Clock& clock, rt::DeadlineMonitor& monitor,
+               Pipeline& pipeline, std::shared_ptr<spdlog::logger> logger);
+  ~FcLinkThread();
+  FcLinkThread(const FcLinkThread&) = delete;
+  FcLinkThread& operator=(const FcLinkThread&) = delete;
+
+  void start();
+  // Sends a last STATUSTEXT, then stops and joins.
+  void stop();
+
+  FcThreadStats stats() const;
+  std::optional<rt::StageThreadApplied> applied() const;
+  const fc::Ipv4Address& localAddress() const { return socket_.localAddress(); }
+
+ private:
+  void run(std::stop_token stop);
+  void receive(rt::TimePoint now);
+  void applyPlan(const PlanMessage& plan);
+  void send(rt::TimePoint now);
+  void housekeeping(rt::TimePoint now);
+  void status(std::uint8_t severity, const std::string& text);
+
+  const DaemonConfig& config_;
+  const rt::Clock& clock_;
+  rt::DeadlineMonitor& monitor_;
+  rt::StageId stage_;
+  Pipeline& pipeline_;
+  std::shared_ptr<spdlog::logger> logger_;
+
+  // Link thread only.
+  fc::FcLink link_;
+  fc::UdpSocket socket_;
+  fc::Ipv4Address destination_;
+  std::vector<std::uint8_t> buffer_;
+  PlanMessage plan_;
+  bool pending_ = false;  // a plan arrived and its first setpoint has not gone out yet
+  rt::TimePoint pending_origin_{};
+  PlannerStatus last_status_ = PlannerStatus::Starting;
+  bool fc_was_alive_ = false;
+  rt::TimePoint next_status_{};
+  rt::TimePoint next_log_{};
+  std::uint64_t misses_reported_ = 0;
+  std::uint64_t rejected_logged_ = 0;
+  std::uint64_t truncated_ = 0;
+
+  std::atomic<std::uint64_t> datagrams_in_{0};
+  std::atomic<std::uint64_t> frames_out_{0};
+  std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<std::uint64_t> send_errors_{0};
+  std::atomic<std::uint64_t> recv_errors_{0};
+  std::atomic<std::uint64_t> setpoints_out_{0};
+  std::atomic<std::uint64_t> heartbeats_out_{0};
+  std::atomic<std::uint64_t> status_out_{0};
+  std::atomic<bool> stopped_{false};
+
+  std::optional<rt::StageThread> thread_;  // last: joined before the state above goes
+};
+
+// The sum of every stage's misses and the end-to-end misses in a report.
+std::uint64_t totalMisses(const rt::MonitorReport& report);
+
+}  // namespace topex::daemon

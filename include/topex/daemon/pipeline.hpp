@@ -1,0 +1,66 @@
+#pragma once
+// The daemon's view of a planning pipeline: scans in, plans out, stats. The serial baseline
+// (one planning thread) and a staged pipeline (one thread per stage) both implement it, so the
+// daemon and the latency benchmark can run either.
+
+#include "topex/daemon/messages.hpp"
+#include "topex_rt/stage_thread.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace topex::daemon {
+
+// Who takes plans off the pipeline; each reader has its own single-consumer edge.
+enum class PlanReader : std::uint8_t { FcLink = 0, Sensor = 1 };
+inline constexpr std::size_t kPlanReaders = 2;
+
+// One ring edge's counters.
+struct RingStats {
+  std::string name;
+  std::uint64_t pushed = 0;
+  std::uint64_t drops = 0;  // rejected, discarded or skipped: never delivered
+  std::size_t capacity = 0;
+  std::string policy;
+};
+
+// What the pipeline did. Counters are live; the exploration fields are complete after stop().
+struct PipelineStats {
+  std::string kind;                 // "serial", "staged"
+  std::uint64_t scans_in = 0;       // push calls
+  std::uint64_t scans_planned = 0;  // scans the planner stepped on
+  std::uint64_t shed = 0;           // scans skipped on purpose because they were too old
+  std::uint64_t plans_out = 0;
+  std::vector<RingStats> rings;
+  std::vector<rt::StageThreadApplied> threads;
+  // Exploration state as of the last planner step.
+  std::string status = "starting";  // starting | exploring | complete
+  std::string mode;
+  std::optional<Eigen::Vector3d> goal;
+  int graph_nodes = 0;
+  int graph_edges = -1;  // -1 until stop(): counting walks every edge
+  int coverage_nodes = 0;
+  int frontier_nodes = 0;
+};
+
+class Pipeline {
+ public:
+  virtual ~Pipeline() = default;
+
+  // Starts the threads. Call once.
+  virtual void start() = 0;
+  // Stops and joins every thread; a message in flight is finished first. Safe to repeat.
+  virtual void stop() = 0;
+  // From the sensor thread only. Never blocks; false when the edge refused it (counted).
+  virtual bool pushScan(ScanMessage&& message) = 0;
+  // The newest plan for `reader` not yet taken, if any. Each reader from one thread only.
+  virtual bool latestPlan(PlanReader reader, PlanMessage& out) = 0;
+  // Any thread.
+  virtual PipelineStats stats() const = 0;
+};
+
+const char* statusName(PlannerStatus status) noexcept;
+
+}  // namespace topex::daemon

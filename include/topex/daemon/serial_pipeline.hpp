@@ -1,0 +1,76 @@
+#pragma once
+// The serial baseline: every scan goes through one ring to one planning thread that runs the
+// whole Explorer::step on it, and the plan goes out through keep-latest rings. The staged
+// pipeline of DESIGN.md is measured against this.
+
+#include "topex/daemon/daemon_config.hpp"
+#include "topex/daemon/pipeline.hpp"
+#include "topex/planning/explorer.hpp"
+#include "topex_rt/clock.hpp"
+#include "topex_rt/deadline_monitor.hpp"
+#include "topex_rt/doorbell.hpp"
+#include "topex_rt/overflow_policy.hpp"
+#include "topex_rt/stage_thread.hpp"
+
+#include <array>
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace topex::daemon {
+
+// One planning thread running the whole Explorer per scan; the latency benchmark's baseline.
+class SerialPipeline final : public Pipeline {
+ public:
+  // `monitor` must have a stage named "planning"; it, the clock and the config outlive this.
+  // `t0` is the time the planner's clock (seconds, as Explorer::step takes it) starts from.
+  SerialPipeline(const ExplorerParams& explorer, const DaemonConfig& config, const rt::Clock& clock,
+                 rt::DeadlineMonitor& monitor, rt::TimePoint t0);
+  ~SerialPipeline() override;
+
+  void start() override;
+  void stop() override;
+  bool pushScan(ScanMessage&& message) override;
+  bool latestPlan(PlanReader reader, PlanMessage& out) override;
+  PipelineStats stats() const override;
+
+  // The planner, for reading its map and graph after stop().
+  const Explorer& explorer() const { return explorer_; }
+
+ private:
+  bool step();  // the planning thread's loop body: false when no scan waits
+  void publish(const PlanOutput& plan, const ScanMessage& scan);
+
+  const DaemonConfig& config_;
+  const rt::Clock& clock_;
+  rt::DeadlineMonitor& monitor_;
+  rt::StageId stage_;
+  rt::TimePoint t0_;
+  rt::Duration shed_age_;
+
+  Explorer explorer_;
+  rt::PolicyRing<ScanMessage> scans_;
+  std::array<std::unique_ptr<rt::PolicyRing<PlanMessage>>, kPlanReaders> plans_;
+  rt::Doorbell bell_;
+
+  // Planning thread only.
+  ScanMessage current_;
+  std::uint64_t path_version_ = 0;
+  std::string last_mode_;
+
+  // Written by the planning thread, read by stats() from anywhere.
+  std::atomic<std::uint64_t> scans_planned_{0};
+  std::atomic<std::uint64_t> shed_{0};
+  std::atomic<std::uint64_t> plans_out_{0};
+  std::atomic<int> status_{0};
+  std::atomic<int> coverage_nodes_{0};
+  std::atomic<int> frontier_nodes_{0};
+  std::atomic<bool> has_goal_{false};
+  std::array<std::atomic<double>, 3> goal_{};
+
+  std::optional<rt::StageThread> thread_;  // last: joined before the state above goes
+  std::atomic<bool> stopped_{false};
+};
+
+}  // namespace topex::daemon

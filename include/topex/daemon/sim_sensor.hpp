@@ -1,0 +1,94 @@
+#pragma once
+// The built-in simulator as a real-time sensor source: a thread that flies the simulated
+// vehicle along the planner's latest path and takes LiDAR scans at the configured rate, on the
+// pipeline's clock, wired as LockstepMission wires them but against the clock instead of in
+// lock-step.
+
+#include "topex/config/config.hpp"
+#include "topex/daemon/daemon_config.hpp"
+#include "topex/daemon/pipeline.hpp"
+#include "topex/sim/cave_generator.hpp"
+#include "topex/sim/ground_truth.hpp"
+#include "topex/sim/lidar_simulator.hpp"
+#include "topex/sim/vehicle.hpp"
+#include "topex_rt/clock.hpp"
+#include "topex_rt/deadline_monitor.hpp"
+#include "topex_rt/stage_thread.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <stop_token>
+
+namespace topex::daemon {
+
+// Ground-truth figures of a simulated run.
+struct SimStats {
+  std::uint64_t scans = 0;
+  std::uint64_t scans_refused = 0;  // the scan edge refused them (Reject policy)
+  std::uint64_t paths_applied = 0;
+  std::uint64_t lag_resyncs = 0;    // the loop fell more than 5 steps behind the clock
+  double coverage = 0.0;            // explored ∩ reachable / reachable
+  double explored_m3 = 0.0;
+  double reachable_m3 = 0.0;
+  double distance_m = 0.0;
+  int collisions = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+};
+
+// The simulated world, vehicle and LiDAR, advanced in real time on their own thread.
+class SimSensor {
+ public:
+  // `monitor` must have a stage named "sensor". Clock, monitor and pipeline outlive this.
+  SimSensor(GeneratedWorld world, const TopexConfig& core, const StageSettings& thread,
+            const rt::Clock& clock, rt::DeadlineMonitor& monitor, Pipeline& pipeline,
+            rt::TimePoint t0);
+  ~SimSensor();
+  SimSensor(const SimSensor&) = delete;
+  SimSensor& operator=(const SimSensor&) = delete;
+
+  void start();
+  void stop();
+
+  // Live counters from any thread; position and distance are exact after stop().
+  SimStats stats() const;
+  std::optional<rt::StageThreadApplied> applied() const;
+  const Eigen::Vector3d& startPosition() const { return world_.start; }
+
+ private:
+  void run(std::stop_token stop);
+  void tick(rt::TimePoint now);
+
+  GeneratedWorld world_;
+  TopexConfig core_;
+  StageSettings thread_settings_;
+  const rt::Clock& clock_;
+  rt::DeadlineMonitor& monitor_;
+  rt::StageId stage_;
+  Pipeline& pipeline_;
+  rt::TimePoint t0_;
+  rt::Duration dt_;
+  long steps_per_scan_;
+
+  // Sensor thread only.
+  GroundTruth truth_;
+  LidarSimulator lidar_;
+  Vehicle vehicle_;
+  long step_ = 0;
+  std::uint64_t applied_version_ = 0;
+  bool in_collision_ = false;
+  PlanMessage plan_;
+
+  std::atomic<std::uint64_t> scans_{0};
+  std::atomic<std::uint64_t> refused_{0};
+  std::atomic<std::uint64_t> paths_applied_{0};
+  std::atomic<std::uint64_t> lag_resyncs_{0};
+  std::atomic<double> coverage_{0.0};
+  std::atomic<double> explored_{0.0};
+  std::atomic<int> collisions_{0};
+  std::atomic<bool> stopped_{false};
+
+  std::optional<rt::StageThread> thread_;  // last: joined before the state above goes
+};
+
+}  // namespace topex::daemon

@@ -1,0 +1,223 @@
+#include "topex/daemon/daemon.hpp"
+
+#include "topex/daemon/daemon_config.hpp"
+#include "topex/daemon/fc_link_thread.hpp"
+#include "topex/daemon/serial_pipeline.hpp"
+#include "topex/daemon/sim_sensor.hpp"
+#include "topex/daemon/stats_json.hpp"
+#include "topex/fc/endpoint.hpp"
+#include "topex/fc/udp_socket.hpp"
+#include "topex_rt/async_logger.hpp"
+#include "topex_rt/clock.hpp"
+#include "topex_rt/deadline_monitor.hpp"
+#include "world_catalog.hpp"
+
+#include <fmt/core.h>
+#include <spdlog/sinks/stdout_sinks.h>
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <cerrno>
+#include <chrono>
+#include <ctime>
+#include <memory>
+
+namespace topex::daemon {
+
+namespace {
+
+using std::chrono::duration;
+using std::chrono::duration_cast;
+
+rt::Duration fromMs(double ms) {
+  return duration_cast<rt::Duration>(duration<double, std::milli>(ms));
+}
+
+// SIGINT and SIGTERM are taken synchronously by the main thread (sigtimedwait), never by a
+// handler: blocking them before any thread starts makes every thread inherit the mask, and
+// the previous mask comes back when the run ends.
+class SignalGate {
+ public:
+  SignalGate() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, &previous_);
+  }
+  ~SignalGate() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  SignalGate(const SignalGate&) = delete;
+  SignalGate& operator=(const SignalGate&) = delete;
+
+  // The signal that arrived within `timeout`, or 0.
+  int wait(std::chrono::milliseconds timeout) {
+    timespec ts{static_cast<time_t>(timeout.count() / 1000),
+                static_cast<long>((timeout.count() % 1000) * 1000000)};
+    const int s = sigtimedwait(&set_, nullptr, &ts);
+    return s > 0 ? s : 0;
+  }
+
+ private:
+  sigset_t set_;
+  sigset_t previous_;
+};
+
+struct Loaded {
+  TopexConfig core;
+  DaemonConfig daemon;
+};
+
+std::optional<Loaded> load(const DaemonOptions& o) {
+  const std::string origin = o.config.empty() ? "command line" : o.config;
+  try {
+    Loaded l;
+    if (o.config.empty()) {
+      l.core = defaultConfig();
+    } else {
+      DaemonFiles files = loadDaemonFiles(o.config);
+      l.core = files.core;
+      l.daemon = files.daemon;
+    }
+    if (o.sensor) l.daemon.sensor = *o.sensor;
+    if (o.world) l.daemon.world = *o.world;
+    if (o.fc_send) l.daemon.fc.send = *o.fc_send;
+    if (o.fc_bind) l.daemon.fc.bind = *o.fc_bind;
+    if (o.duration_s) l.daemon.duration_s = *o.duration_s;
+    if (o.stats) l.daemon.stats_path = *o.stats;
+    validate(l.daemon, o.config.empty() ? "command line" : origin + " with the command line");
+    return l;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "topexd: {}\n", e.what());
+    return std::nullopt;
+  }
+}
+
+rt::DeadlineMonitorConfig monitorConfig(const DaemonConfig& c) {
+  rt::DeadlineMonitorConfig m;
+  m.stages = {{"sensor", fromMs(c.sensor_stage.budget_ms)},
+              {"planning", fromMs(c.planning.budget_ms)},
+              {"fc_link", fromMs(c.fc_link.budget_ms)}};
+  m.end_to_end_budget = fromMs(c.end_to_end_budget_ms);
+  m.report_period = fromMs(c.report_period_s * 1000.0);
+  return m;
+}
+
+void logProgress(spdlog::logger& log, const rt::DeadlineMonitor& monitor,
+                 const Pipeline& pipeline, const SimSensor& sim, const FcLinkThread& link) {
+  const rt::MonitorReport m = monitor.snapshot();
+  const PipelineStats p = pipeline.stats();
+  const SimStats s = sim.stats();
+  const FcThreadStats f = link.stats();
+  std::uint64_t drops = 0;
+  for (const RingStats& r : p.rings) drops += r.drops;
+  log.info("{}: scans {} planned {} shed {} dropped {}; end-to-end p50 {:.1f} ms p99 {:.1f} ms, "
+           "{} misses; graph {} nodes; coverage {:.1f} %; setpoints {} datagrams in {} rejected {}",
+           p.status, p.scans_in, p.scans_planned, p.shed, drops, m.end_to_end.latency.p50_ms,
+           m.end_to_end.latency.p99_ms, m.end_to_end.misses, p.graph_nodes, 100.0 * s.coverage,
+           f.setpoints_out, f.datagrams_in, f.rejected);
+}
+
+}  // namespace
+
+int runDaemon(const DaemonOptions& options) {
+  std::optional<Loaded> loaded = load(options);
+  if (!loaded) return 2;
+  const TopexConfig& core = loaded->core;
+  const DaemonConfig& config = loaded->daemon;
+
+  GeneratedWorld world;
+  try {
+    WorldRequest request;
+    request.name = config.world;
+    request.seed = core.cave.seed;
+    world = makeWorld(request, core);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "topexd: world '{}': {}\n", config.world, e.what());
+    return 2;
+  }
+
+  SignalGate signals;  // before the first thread, the logger's included
+  rt::AsyncLogger log = rt::make_async_logger(
+      {.name = "topexd", .queue_size = 8192, .thread_name = "topex-log"},
+      {std::make_shared<spdlog::sinks::stderr_sink_mt>()});
+  log.logger->set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ topexd: %v");
+  log.logger->flush_on(spdlog::level::warn);
+
+  rt::SteadyClock clock;
+  rt::DeadlineMonitor monitor(clock, monitorConfig(config), log.logger);
+  const rt::TimePoint t0 = clock.now();
+  SerialPipeline pipeline(core.explorer, config, clock, monitor, t0);
+  std::unique_ptr<FcLinkThread> link;
+  try {
+    link = std::make_unique<FcLinkThread>(config, clock, monitor, pipeline, log.logger);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "topexd: flight-controller link (bind {}, send {}): {}\n", config.fc.bind,
+               config.fc.send, e.what());
+    return 2;
+  }
+  SimSensor sim(std::move(world), core, config.sensor_stage, clock, monitor, pipeline, t0);
+
+  link->start();
+  pipeline.start();
+  sim.start();
+  const rt::TimePoint started = clock.now();
+  log.logger->info("started: sensor {} world '{}' ({:.0f} m³ reachable), pipeline serial, fc link "
+                   "{} -> {}, end-to-end budget {} ms{}",
+                   config.sensor, config.world, sim.stats().reachable_m3,
+                   link->localAddress().toString(), config.fc.send, config.end_to_end_budget_ms,
+                   config.duration_s > 0 ? fmt::format(", for {} s", config.duration_s) : "");
+
+  const rt::Duration report_period = fromMs(config.report_period_s * 1000.0);
+  rt::TimePoint next_progress = started + report_period;
+  // The far future when there is no duration, rather than an optional GCC warns about.
+  const rt::TimePoint end = config.duration_s > 0 ? started + fromMs(config.duration_s * 1000.0)
+                                                  : rt::TimePoint::max();
+  int signal = 0;
+  for (;;) {
+    signal = signals.wait(std::chrono::milliseconds(50));
+    const rt::TimePoint now = clock.now();
+    if (signal != 0 || now >= end) break;
+    monitor.report(now);
+    if (now >= next_progress) {
+      next_progress = now + report_period;
+      logProgress(*log.logger, monitor, pipeline, sim, *link);
+    }
+  }
+  const rt::TimePoint stop_begin = clock.now();
+  log.logger->info("stopping ({})", signal != 0 ? strsignal(signal) : "duration reached");
+  sim.stop();
+  pipeline.stop();
+  link->stop();
+  const rt::TimePoint stop_end = clock.now();
+
+  StatsInputs in;
+  in.monitor = monitor.snapshot();
+  in.pipeline = pipeline.stats();
+  in.fc = link->stats();
+  in.sim = sim.stats();
+  if (auto a = sim.applied()) in.threads.push_back(*a);
+  for (const auto& t : in.pipeline.threads) in.threads.push_back(t);
+  if (auto a = link->applied()) in.threads.push_back(*a);
+  in.run_s = duration<double>(stop_begin - started).count();
+  in.stop_ms = duration<double, std::milli>(stop_end - stop_begin).count();
+  in.world = config.world;
+  in.sensor = config.sensor;
+  const nlohmann::json stats = makeStats(in);
+  log.logger->info("stopped in {:.0f} ms: end-to-end p50 {:.1f} ms p99 {:.1f} ms, {} deadline "
+                   "misses, {} drops, {} shed, coverage {:.1f} %",
+                   in.stop_ms, in.monitor.end_to_end.latency.p50_ms,
+                   in.monitor.end_to_end.latency.p99_ms, stats["deadline_misses_total"].get<std::uint64_t>(),
+                   stats["drops_total"].get<std::uint64_t>(), in.pipeline.shed,
+                   100.0 * in.sim->coverage);
+  if (!config.stats_path.empty()) {
+    try {
+      writeStats(stats, config.stats_path);
+    } catch (const std::exception& e) {
+      log.logger->error("{}", e.what());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace topex::daemon

@@ -1,0 +1,244 @@
+#include "topex/daemon/daemon_config.hpp"
+
+#include "topex/fc/endpoint.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace topex::daemon {
+
+namespace {
+
+// One YAML mapping read field by field; keys never asked for are errors, as in src/config (a
+// misspelt key must not be silently ignored).
+class Reader {
+ public:
+  Reader(const YAML::Node& node, std::string path, const std::string& origin)
+      : node_(node), path_(std::move(path)), origin_(origin) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(path_, "must be a mapping");
+  }
+
+  // Call once every field is read.
+  void finish() const {
+    if (!node_ || node_.IsNull()) return;
+    for (const auto& item : node_) {
+      const std::string key = item.first.as<std::string>();
+      if (!seen_.count(key)) fail(join(key), "unknown key");
+    }
+  }
+
+  Reader sub(const std::string& key) {
+    seen_.insert(key);
+    return Reader(node_ ? node_[key] : YAML::Node(), join(key), origin_);
+  }
+
+  void real(const std::string& key, double& value, double lo, double hi) {
+    seen_.insert(key);
+    if (!node_ || !node_[key]) return;
+    const YAML::Node v = node_[key];
+    double x = 0.0;
+    if (!v.IsScalar()) fail(join(key), "expected a number");
+    try {
+      x = v.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(join(key), "expected a number, got '" + v.as<std::string>() + "'");
+    }
+    if (!std::isfinite(x) || x < lo || x > hi) {
+      std::ostringstream why;
+      why << "must be in [" << lo << ", " << hi << "], got " << x;
+      fail(join(key), why.str());
+    }
+    value = x;
+  }
+
+  void integer(const std::string& key, int& value, int lo, int hi) {
+    double x = value;
+    real(key, x, lo, hi);
+    if (x != std::floor(x)) fail(join(key), "must be an integer, got " + std::to_string(x));
+    value = static_cast<int>(x);
+  }
+
+  void size(const std::string& key, std::size_t& value, std::size_t lo, std::size_t hi) {
+    int x = static_cast<int>(value);
+    integer(key, x, static_cast<int>(lo), static_cast<int>(hi));
+    value = static_cast<std::size_t>(x);
+  }
+
+  void text(const std::string& key, std::string& value) {
+    seen_.insert(key);
+    if (!node_ || !node_[key]) return;
+    const YAML::Node v = node_[key];
+    if (v.IsNull()) {
+      value.clear();
+      return;
+    }
+    if (!v.IsScalar()) fail(join(key), "expected a string");
+    value = v.as<std::string>();
+  }
+
+  void policy(const std::string& key, rt::OverflowPolicy& value) {
+    std::string name = policyName(value);
+    text(key, name);
+    if (name == "drop_oldest") {
+      value = rt::OverflowPolicy::DropOldest;
+    } else if (name == "keep_latest") {
+      value = rt::OverflowPolicy::KeepLatest;
+    } else if (name == "reject") {
+      value = rt::OverflowPolicy::Reject;
+    } else {
+      fail(join(key), "expected drop_oldest, keep_latest or reject, got '" + name + "'");
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw DaemonConfigError(origin_ + ": " + key + ": " + why);
+  }
+
+ private:
+  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& origin_;
+  std::set<std::string> seen_;
+};
+
+void readStage(Reader r, StageSettings& s) {
+  r.real("budget_ms", s.budget_ms, 0.01, 60000.0);
+  r.integer("core", s.core, -1, 1023);
+  r.integer("fifo_priority", s.fifo_priority, 0, 99);
+  r.finish();
+}
+
+void readRing(Reader r, RingSettings& s) {
+  r.size("capacity", s.capacity, 1, 1 << 20);
+  r.policy("policy", s.policy);
+  r.finish();
+}
+
+void readFc(Reader r, FcSettings& f) {
+  r.text("bind", f.bind);
+  r.text("send", f.send);
+  r.integer("sysid", f.sysid, 1, 255);
+  r.integer("compid", f.compid, 0, 255);
+  r.integer("target_sysid", f.target_sysid, 1, 255);
+  r.integer("target_compid", f.target_compid, 0, 255);
+  r.real("setpoint_rate_hz", f.setpoint_rate_hz, 2.0, 1000.0);
+  r.real("heartbeat_rate_hz", f.heartbeat_rate_hz, 0.1, 100.0);
+  r.real("heartbeat_timeout_s", f.heartbeat_timeout_s, 0.1, 3600.0);
+  r.real("setpoint_lookahead", f.setpoint_lookahead, 0.0, 100.0);
+  r.real("poll_interval_ms", f.poll_interval_ms, 0.1, 100.0);
+  r.real("status_period_s", f.status_period_s, 0.5, 3600.0);
+  r.real("log_period_s", f.log_period_s, 0.1, 3600.0);
+  r.finish();
+}
+
+void readDaemon(Reader r, DaemonConfig& c) {
+  r.text("sensor", c.sensor);
+  r.text("world", c.world);
+  r.real("duration", c.duration_s, 0.0, 1e9);
+  r.text("stats", c.stats_path);
+  readFc(r.sub("fc"), c.fc);
+  {
+    Reader s = r.sub("stages");
+    readStage(s.sub("sensor"), c.sensor_stage);
+    readStage(s.sub("planning"), c.planning);
+    readStage(s.sub("fc_link"), c.fc_link);
+    s.finish();
+  }
+  r.real("end_to_end_budget_ms", c.end_to_end_budget_ms, 0.01, 60000.0);
+  {
+    Reader s = r.sub("rings");
+    readRing(s.sub("scans"), c.scans);
+    readRing(s.sub("plans"), c.plans);
+    s.finish();
+  }
+  r.real("shed_age_ms", c.shed_age_ms, 0.0, 60000.0);
+  r.real("report_period_s", c.report_period_s, 0.1, 3600.0);
+  r.finish();
+}
+
+YAML::Node loadYaml(const std::string& yaml_text, const std::string& origin) {
+  try {
+    return YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw DaemonConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+DaemonConfig fromRoot(const YAML::Node& root, const std::string& origin) {
+  DaemonConfig c;
+  if (root && root.IsMap() && root["daemon"]) {
+    readDaemon(Reader(root["daemon"], "daemon", origin), c);
+  }
+  validate(c, origin);
+  return c;
+}
+
+}  // namespace
+
+const char* policyName(rt::OverflowPolicy policy) noexcept {
+  switch (policy) {
+    case rt::OverflowPolicy::DropOldest: return "drop_oldest";
+    case rt::OverflowPolicy::KeepLatest: return "keep_latest";
+    case rt::OverflowPolicy::Reject: return "reject";
+  }
+  return "?";
+}
+
+void validate(const DaemonConfig& c, const std::string& origin) {
+  auto fail = [&](const std::string& key, const std::string& why) {
+    throw DaemonConfigError(origin + ": " + key + ": " + why);
+  };
+  if (c.sensor != "sim") fail("daemon.sensor", "unknown sensor source '" + c.sensor + "' (available: sim)");
+  if (c.world.empty()) fail("daemon.world", "must name a world");
+  if (!std::isfinite(c.duration_s) || c.duration_s < 0.0) {
+    fail("daemon.duration", "must be a non-negative number of seconds");
+  }
+  try {
+    fc::parseEndpoint(c.fc.bind, /*allow_port_zero=*/true);
+  } catch (const fc::EndpointError& e) {
+    fail("daemon.fc.bind", e.what());
+  }
+  try {
+    fc::parseEndpoint(c.fc.send);
+  } catch (const fc::EndpointError& e) {
+    fail("daemon.fc.send", e.what());
+  }
+  if (c.plans.policy == rt::OverflowPolicy::Reject) {
+    // A rejected plan would leave the link flying an older goal than the planner chose.
+    fail("daemon.rings.plans.policy", "must be keep_latest or drop_oldest: the newest plan must get through");
+  }
+}
+
+DaemonConfig parseDaemonConfig(const std::string& yaml_text, const std::string& origin) {
+  return fromRoot(loadYaml(yaml_text, origin), origin);
+}
+
+DaemonFiles loadDaemonFiles(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  YAML::Node root = loadYaml(text.str(), path);
+  DaemonFiles files;
+  files.daemon = fromRoot(root, path);
+  // The shared loader rejects keys it does not know, `daemon` among them: hand it the file
+  // without that key. Its messages name keys, not lines, so re-emitting loses nothing.
+  if (root && root.IsMap() && root["daemon"]) {
+    YAML::Node core = YAML::Clone(root);
+    core.remove("daemon");
+    YAML::Emitter out;
+    out << core;
+    files.core = parseConfig(core.size() == 0 ? std::string() : std::string(out.c_str()), path);
+  } else {
+    files.core = parseConfig(text.str(), path);
+  }
+  return files;
+}
+
+}  // namespace topex::daemon

@@ -1,0 +1,240 @@
+#include "topex/daemon/fc_link_thread.hpp"
+
+#include "topex/daemon/carrot.hpp"
+#include "topex/mavlink/enums.hpp"
+#include "topex/mavlink/messages.hpp"
+
+#include <fmt/core.h>
+#include <poll.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <utility>
+
+namespace topex::daemon {
+
+namespace mav = topex::mavlink;
+
+namespace {
+
+rt::Duration fromSeconds(double s) {
+  return std::chrono::duration_cast<rt::Duration>(std::chrono::duration<double>(s));
+}
+
+fc::FcLinkConfig linkConfig(const FcSettings& f) {
+  fc::FcLinkConfig c;
+  c.sysid = static_cast<std::uint8_t>(f.sysid);
+  c.compid = static_cast<std::uint8_t>(f.compid);
+  c.target_sysid = static_cast<std::uint8_t>(f.target_sysid);
+  c.target_compid = static_cast<std::uint8_t>(f.target_compid);
+  c.setpoint_rate_hz = f.setpoint_rate_hz;
+  c.heartbeat_rate_hz = f.heartbeat_rate_hz;
+  c.heartbeat_timeout_s = f.heartbeat_timeout_s;
+  return c;
+}
+
+// Misses so far over every stage and end to end, without the allocation of a snapshot.
+std::uint64_t missesNow(const rt::DeadlineMonitor& monitor) {
+  std::uint64_t n = monitor.end_to_end_misses();
+  for (std::uint32_t i = 0; i < monitor.stage_count(); ++i) n += monitor.misses(rt::StageId{i});
+  return n;
+}
+
+}  // namespace
+
+std::uint64_t totalMisses(const rt::MonitorReport& report) {
+  std::uint64_t n = report.end_to_end.misses;
+  for (const rt::StageReport& s : report.stages) n += s.misses;
+  return n;
+}
+
+FcLinkThread::FcLinkThread(const DaemonConfig& config, const rt::Clock& clock,
+                           rt::DeadlineMonitor& monitor, Pipeline& pipeline,
+                           std::shared_ptr<spdlog::logger> logger)
+    : config_(config),
+      clock_(clock),
+      monitor_(monitor),
+      stage_(monitor.stage("fc_link")),
+      pipeline_(pipeline),
+      logger_(std::move(logger)),
+      link_(linkConfig(config.fc)),
+      socket_(config.fc.bind),
+      destination_(fc::resolve(config.fc.send)),
+      buffer_(mav::kMaxDatagramLen) {}
+
+FcLinkThread::~FcLinkThread() { stop(); }
+
+void FcLinkThread::start() {
+  if (thread_) return;
+  rt::StageThreadConfig tc;
+  tc.name = "topex-fc";
+  tc.core = config_.fc_link.core;
+  tc.fifo_priority = config_.fc_link.fifo_priority;
+  thread_.emplace(tc, [this](std::stop_token stop) { run(std::move(stop)); });
+}
+
+void FcLinkThread::stop() {
+  if (thread_ && !stopped_.load()) {
+    thread_->stop();
+    stopped_.store(true);
+  }
+}
+
+void FcLinkThread::run(std::stop_token stop) {
+  const int timeout_ms = std::max(1, static_cast<int>(std::lround(config_.fc.poll_interval_ms)));
+  const rt::TimePoint begin = clock_.now();
+  next_status_ = begin + fromSeconds(config_.fc.status_period_s);
+  next_log_ = begin + fromSeconds(config_.fc.log_period_s);
+  status(mav::kSeverityInfo, "topex: daemon up, waiting for the planner");
+  while (!stop.stop_requested()) {
+    // Wakes for a datagram or after the poll interval, whichever comes first: the interval
+    // bounds how late a setpoint or a new plan can be.
+    pollfd p{socket_.fd(), POLLIN, 0};
+    ::poll(&p, 1, timeout_ms);
+    const rt::TimePoint now = clock_.now();
+    receive(now);
+    if (pipeline_.latestPlan(PlanReader::FcLink, plan_)) applyPlan(plan_);
+    send(now);
+    housekeeping(now);
+  }
+  // A last word to the operator, so that a stopped daemon is not mistaken for a lost link.
+  status(mav::kSeverityNotice, "topex: daemon stopping");
+  send(clock_.now());
+}
+
+void FcLinkThread::receive(rt::TimePoint now) {
+  // Bounded, so that a flood cannot starve the setpoint stream.
+  for (int i = 0; i < 64; ++i) {
+    const fc::RecvResult r = socket_.tryRecv(buffer_);
+    if (r.status == fc::IoStatus::kWouldBlock) return;
+    if (r.status == fc::IoStatus::kError) {
+      recv_errors_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    datagrams_in_.fetch_add(1, std::memory_order_relaxed);
+    if (r.truncated) ++truncated_;  // the parser then counts the cut frame too
+    link_.onDatagram(std::span<const std::uint8_t>(buffer_.data(), r.size), now);
+    rejected_.store(link_.counters().parse.rejectedTotal() + truncated_, std::memory_order_relaxed);
+  }
+}
+
+void FcLinkThread::applyPlan(const PlanMessage& plan) {
+  // No path: hold where the planner last saw the vehicle (the link has no pose of its own
+  // when the simulator is the sensor, and must not stream nothing).
+  const Carrot c = carrotAlong(plan.plan.path, plan.pose.position, plan.pose.yaw,
+                               config_.fc.setpoint_lookahead);
+  if (link_.setGoal(c.position, c.yaw)) {
+    pending_ = true;
+    pending_origin_ = plan.origin;
+  }
+  if (plan.plan.status != last_status_) {
+    if (plan.plan.status == PlannerStatus::Exploring && last_status_ == PlannerStatus::Starting) {
+      status(mav::kSeverityInfo, "topex: exploration started");
+      logger_->info("exploration started");
+    } else if (plan.plan.status == PlannerStatus::Complete) {
+      status(mav::kSeverityNotice, "topex: exploration complete");
+      logger_->info("exploration complete: no reachable frontier remains");
+    }
+    last_status_ = plan.plan.status;
+  }
+}
+
+void FcLinkThread::send(rt::TimePoint now) {
+  for (const fc::OutgoingFrame& f : link_.poll(now)) {
+    const fc::SendResult r = socket_.sendTo(f.view(), destination_);
+    if (r.status != fc::IoStatus::kOk) {
+      send_errors_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    frames_out_.fetch_add(1, std::memory_order_relaxed);
+    switch (f.msgid) {
+      case mav::SetPositionTargetLocalNed::kMsgId: {
+        setpoints_out_.fetch_add(1, std::memory_order_relaxed);
+        if (pending_) {
+          // The first setpoint that carries a plan closes its end-to-end measurement.
+          const rt::TimePoint sent = clock_.now();
+          monitor_.record_end_to_end(pending_origin_, sent);
+          monitor_.record(stage_, now, sent, pending_origin_);
+          pending_ = false;
+        }
+        break;
+      }
+      case mav::Heartbeat::kMsgId: heartbeats_out_.fetch_add(1, std::memory_order_relaxed); break;
+      case mav::StatusText::kMsgId: status_out_.fetch_add(1, std::memory_order_relaxed); break;
+      default: break;
+    }
+  }
+}
+
+void FcLinkThread::housekeeping(rt::TimePoint now) {
+  const bool alive = link_.fcAlive(now);
+  if (alive != fc_was_alive_) {
+    if (alive) {
+      logger_->info("fc link: autopilot heartbeat from sysid {}", config_.fc.target_sysid);
+    } else {
+      logger_->warn("fc link: autopilot heartbeat lost ({} s without one)",
+                    config_.fc.heartbeat_timeout_s);
+    }
+    fc_was_alive_ = alive;
+  }
+  if (now >= next_status_) {
+    next_status_ = now + fromSeconds(config_.fc.status_period_s);
+    const std::uint64_t misses = missesNow(monitor_);
+    if (misses > misses_reported_) {
+      status(mav::kSeverityWarning,
+             fmt::format("topex: {} deadline misses in {:.0f} s ({} total)",
+                         misses - misses_reported_, config_.fc.status_period_s, misses));
+      misses_reported_ = misses;
+    }
+  }
+  if (now >= next_log_) {
+    next_log_ = now + fromSeconds(config_.fc.log_period_s);
+    const fc::FcLinkCounters c = link_.counters();
+    const std::uint64_t rejected = c.parse.rejectedTotal() + truncated_;
+    if (rejected > rejected_logged_) {
+      std::string reasons;
+      for (std::size_t i = 0; i < mav::kRejectReasonCount; ++i) {
+        if (c.parse.rejected[i] == 0) continue;
+        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ",
+                               mav::toString(static_cast<mav::RejectReason>(i)), c.parse.rejected[i]);
+      }
+      logger_->warn("fc link: {} bad frames or datagrams from the network in the last {:.0f} s, dropped "
+                    "({} total: {}{})",
+                    rejected - rejected_logged_, config_.fc.log_period_s, rejected, reasons,
+                    truncated_ ? fmt::format(", truncated datagrams {}", truncated_) : "");
+      rejected_logged_ = rejected;
+    }
+  }
+}
+
+void FcLinkThread::status(std::uint8_t severity, const std::string& text) {
+  link_.sendStatus(severity, text);
+}
+
+FcThreadStats FcLinkThread::stats() const {
+  FcThreadStats s;
+  s.datagrams_in = datagrams_in_.load(std::memory_order_relaxed);
+  s.frames_out = frames_out_.load(std::memory_order_relaxed);
+  s.rejected = rejected_.load(std::memory_order_relaxed);
+  s.send_errors = send_errors_.load(std::memory_order_relaxed);
+  s.recv_errors = recv_errors_.load(std::memory_order_relaxed);
+  s.setpoints_out = setpoints_out_.load(std::memory_order_relaxed);
+  s.heartbeats_out = heartbeats_out_.load(std::memory_order_relaxed);
+  s.status_out = status_out_.load(std::memory_order_relaxed);
+  if (stopped_.load() || !thread_) {
+    // The link thread is joined: the state machine is ours to read.
+    s.link = link_.counters();
+    s.fc_pose = link_.pose();
+    s.fc_alive = link_.fcAlive(clock_.now());
+    s.target = link_.target();
+  }
+  return s;
+}
+
+std::optional<rt::StageThreadApplied> FcLinkThread::applied() const {
+  if (!thread_) return std::nullopt;
+  return thread_->applied();
+}
+
+}  // namespace topex::daemon

@@ -1,0 +1,29 @@
+// topexd: the exploration planner daemon (DESIGN.md, "The real-time pipeline").
+
+#include "topex/daemon/daemon.hpp"
+
+#include <CLI/CLI.hpp>
+
+int main(int argc, char** argv) {
+  topex::daemon::DaemonOptions o;
+  CLI::App app{
+      "topexd: real-time 3D exploration planner daemon. Takes scans from the sensor source, plans\n"
+      "with the topological explorer and streams MAVLink setpoints to the autopilot over UDP.\n"
+      "Stops cleanly on SIGINT/SIGTERM or after --duration and writes --stats."};
+  app.add_option("--config", o.config, "YAML config file (core keys and a daemon: section)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--sensor", o.sensor, "Sensor source: sim (the built-in simulator, in real time)");
+  app.add_option("--world", o.world, "sim: world name (cave, mine, tunnel, a config/worlds name) or a world file");
+  app.add_option("--fc-send", o.fc_send, "Autopilot's HOST:PORT (default 127.0.0.1:14580)");
+  app.add_option("--fc-bind", o.fc_bind, "Local HOST:PORT to receive on (default 127.0.0.1:14540; port 0: any)");
+  app.add_option("--duration", o.duration_s, "Seconds to run before a clean stop (default: until a signal)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--stats", o.stats, "Write the stats JSON here at stop");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; every other parse error 2, the config-error code.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  return topex::daemon::runDaemon(o);
+}

@@ -1,0 +1,139 @@
+#include "topex/daemon/serial_pipeline.hpp"
+
+#include "topex/graph/topological_graph.hpp"
+
+#include <chrono>
+#include <utility>
+
+namespace topex::daemon {
+
+namespace {
+
+rt::Duration fromMs(double ms) {
+  return std::chrono::duration_cast<rt::Duration>(std::chrono::duration<double, std::milli>(ms));
+}
+
+}  // namespace
+
+const char* statusName(PlannerStatus status) noexcept {
+  switch (status) {
+    case PlannerStatus::Starting: return "starting";
+    case PlannerStatus::Exploring: return "exploring";
+    case PlannerStatus::Complete: return "complete";
+  }
+  return "?";
+}
+
+SerialPipeline::SerialPipeline(const ExplorerParams& explorer, const DaemonConfig& config,
+                               const rt::Clock& clock, rt::DeadlineMonitor& monitor,
+                               rt::TimePoint t0)
+    : config_(config),
+      clock_(clock),
+      monitor_(monitor),
+      stage_(monitor.stage("planning")),
+      t0_(t0),
+      shed_age_(fromMs(config.shed_age_ms)),
+      explorer_(explorer),
+      scans_(config.scans.capacity, config.scans.policy) {
+  for (auto& ring : plans_) {
+    ring = std::make_unique<rt::PolicyRing<PlanMessage>>(config.plans.capacity, config.plans.policy);
+  }
+}
+
+SerialPipeline::~SerialPipeline() { stop(); }
+
+void SerialPipeline::start() {
+  if (thread_) return;
+  rt::StageThreadConfig tc;
+  tc.name = "topex-plan";
+  tc.core = config_.planning.core;
+  tc.fifo_priority = config_.planning.fifo_priority;
+  thread_.emplace(tc, bell_, [this] { return step(); });
+}
+
+void SerialPipeline::stop() {
+  if (thread_ && !stopped_.load()) {
+    thread_->stop();
+    stopped_.store(true);
+  }
+}
+
+bool SerialPipeline::pushScan(ScanMessage&& message) {
+  const bool ok = scans_.push(std::move(message));
+  bell_.ring();
+  return ok;
+}
+
+bool SerialPipeline::latestPlan(PlanReader reader, PlanMessage& out) {
+  return plans_[static_cast<std::size_t>(reader)]->try_pop(out);
+}
+
+bool SerialPipeline::step() {
+  if (!scans_.try_pop(current_)) return false;
+  const rt::TimePoint start = clock_.now();
+  // Graceful degradation: a planner that fell behind skips stale scans while newer ones wait,
+  // rather than planning on old data ever later. The newest scan is always planned on.
+  if (shed_age_ > rt::Duration::zero() && start - current_.stamp > shed_age_ && !scans_.empty()) {
+    shed_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  const double t = std::chrono::duration<double>(current_.stamp - t0_).count();
+  const PlanOutput plan = explorer_.step(current_.scan, current_.pose, t);
+  monitor_.record(stage_, start, clock_.now(), current_.stamp);
+  scans_planned_.fetch_add(1, std::memory_order_relaxed);
+  publish(plan, current_);
+  return true;
+}
+
+void SerialPipeline::publish(const PlanOutput& plan, const ScanMessage& scan) {
+  if (plan.path_changed) ++path_version_;
+  PlanMessage message{plan, scan.pose, scan.stamp, scan.seq, path_version_};
+  for (std::size_t i = 0; i + 1 < plans_.size(); ++i) plans_[i]->push(message);
+  plans_.back()->push(std::move(message));
+  plans_out_.fetch_add(1, std::memory_order_relaxed);
+
+  last_mode_ = plan.mode;
+  status_.store(static_cast<int>(plan.status), std::memory_order_relaxed);
+  const TopologicalGraph& graph = *explorer_.graph();
+  coverage_nodes_.store(graph.numNodes(NodeKind::Coverage), std::memory_order_relaxed);
+  frontier_nodes_.store(graph.numNodes(NodeKind::Frontier), std::memory_order_relaxed);
+  if (plan.goal) {
+    for (int k = 0; k < 3; ++k) goal_[k].store((*plan.goal)[k], std::memory_order_relaxed);
+  }
+  has_goal_.store(plan.goal.has_value(), std::memory_order_release);
+}
+
+PipelineStats SerialPipeline::stats() const {
+  PipelineStats s;
+  s.kind = "serial";
+  s.scans_in = scans_.pushed();
+  s.scans_planned = scans_planned_.load(std::memory_order_relaxed);
+  s.shed = shed_.load(std::memory_order_relaxed);
+  s.plans_out = plans_out_.load(std::memory_order_relaxed);
+  s.rings.push_back({"scans", scans_.pushed(), scans_.dropped(), scans_.capacity(),
+                     policyName(scans_.policy())});
+  const char* names[kPlanReaders] = {"plans_fc", "plans_sim"};
+  for (std::size_t i = 0; i < plans_.size(); ++i) {
+    s.rings.push_back({names[i], plans_[i]->pushed(), plans_[i]->dropped(), plans_[i]->capacity(),
+                       policyName(plans_[i]->policy())});
+  }
+  if (thread_) s.threads.push_back(thread_->applied());
+  s.status = statusName(static_cast<PlannerStatus>(status_.load(std::memory_order_relaxed)));
+  if (has_goal_.load(std::memory_order_acquire)) {
+    s.goal = Eigen::Vector3d(goal_[0].load(std::memory_order_relaxed),
+                             goal_[1].load(std::memory_order_relaxed),
+                             goal_[2].load(std::memory_order_relaxed));
+  }
+  s.coverage_nodes = coverage_nodes_.load(std::memory_order_relaxed);
+  s.frontier_nodes = frontier_nodes_.load(std::memory_order_relaxed);
+  s.graph_nodes = s.coverage_nodes + s.frontier_nodes;
+  if (stopped_.load() || !thread_) {
+    // The planning thread is joined: its state is ours to read.
+    s.mode = last_mode_;
+    s.graph_edges = static_cast<int>(explorer_.graph()->edges().size());
+    s.graph_nodes = static_cast<int>(explorer_.graph()->nodes().size());
+  }
+  return s;
+}
+
+}  // namespace topex::daemon

@@ -1,0 +1,133 @@
+#include "topex/daemon/sim_sensor.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <utility>
+
+namespace topex::daemon {
+
+namespace {
+
+rt::Duration fromSeconds(double s) {
+  return std::chrono::duration_cast<rt::Duration>(std::chrono::duration<double>(s));
+}
+
+// How far behind the clock the loop may fall before it stops catching up step by step.
+constexpr long kMaxCatchUpSteps = 5;
+
+}  // namespace
+
+SimSensor::SimSensor(GeneratedWorld world, const TopexConfig& core, const StageSettings& thread,
+                     const rt::Clock& clock, rt::DeadlineMonitor& monitor, Pipeline& pipeline,
+                     rt::TimePoint t0)
+    : world_(std::move(world)),
+      core_(core),
+      thread_settings_(thread),
+      clock_(clock),
+      monitor_(monitor),
+      stage_(monitor.stage("sensor")),
+      pipeline_(pipeline),
+      t0_(t0),
+      dt_(fromSeconds(core.mission.vehicle_dt)),
+      steps_per_scan_(std::max(
+          1L, std::lround(1.0 / (core.lidar.rate_hz * core.mission.vehicle_dt)))),
+      truth_(world_.world, world_.start, core.truth),
+      lidar_(core.lidar),
+      vehicle_(world_.start, world_.start_yaw, core.vehicle) {}
+
+SimSensor::~SimSensor() { stop(); }
+
+void SimSensor::start() {
+  if (thread_) return;
+  rt::StageThreadConfig tc;
+  tc.name = "topex-sim";
+  tc.core = thread_settings_.core;
+  tc.fifo_priority = thread_settings_.fifo_priority;
+  thread_.emplace(tc, [this](std::stop_token stop) { run(std::move(stop)); });
+}
+
+void SimSensor::stop() {
+  if (thread_ && !stopped_.load()) {
+    thread_->stop();
+    stopped_.store(true);
+  }
+}
+
+void SimSensor::run(std::stop_token stop) {
+  rt::TimePoint next = clock_.now();
+  while (!stop.stop_requested()) {
+    const rt::TimePoint now = clock_.now();
+    if (now < next) {
+      // Sleeps in slices of at most 20 ms so a stop is seen promptly whatever the clock.
+      std::this_thread::sleep_for(std::min<rt::Duration>(next - now, std::chrono::milliseconds(20)));
+      continue;
+    }
+    tick(now);
+    next += dt_;
+    if (clock_.now() - next > kMaxCatchUpSteps * dt_) {
+      // Behind by more than a few steps: carry on from now instead of a burst of steps, so the
+      // simulated world stays on the wall clock the planner is judged by.
+      next = clock_.now();
+      lag_resyncs_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
+void SimSensor::tick(rt::TimePoint now) {
+  // Follow the planner's newest path, as LockstepMission does after each step.
+  if (pipeline_.latestPlan(PlanReader::Sensor, plan_) && plan_.path_version != applied_version_) {
+    applied_version_ = plan_.path_version;
+    if (plan_.plan.path.empty()) {
+      vehicle_.clearPath();
+    } else {
+      vehicle_.setPath(plan_.plan.path);
+    }
+    paths_applied_.fetch_add(1, std::memory_order_relaxed);
+  }
+  if (step_ % steps_per_scan_ == 0) {
+    ScanMessage message;
+    const double t = std::chrono::duration<double>(now - t0_).count();
+    lidar_.scanInto(world_.world, vehicle_.position(), vehicle_.yaw(), t, message.scan, &truth_);
+    message.pose = Pose{vehicle_.position(), vehicle_.yaw()};
+    message.stamp = now;
+    message.seq = scans_.load(std::memory_order_relaxed);
+    if (!pipeline_.pushScan(std::move(message))) refused_.fetch_add(1, std::memory_order_relaxed);
+    scans_.fetch_add(1, std::memory_order_relaxed);
+    monitor_.record(stage_, now, clock_.now(), now);
+    coverage_.store(truth_.coverage(), std::memory_order_relaxed);
+    explored_.store(truth_.exploredVolume(), std::memory_order_relaxed);
+  }
+  vehicle_.step(core_.mission.vehicle_dt);
+  // A collision with the ground truth is a recorded failure, never silently ignored.
+  const bool colliding =
+      world_.world.sphereCollides(vehicle_.position(), core_.vehicle.collision_radius);
+  if (colliding && !in_collision_) collisions_.fetch_add(1, std::memory_order_relaxed);
+  in_collision_ = colliding;
+  ++step_;
+}
+
+SimStats SimSensor::stats() const {
+  SimStats s;
+  s.scans = scans_.load(std::memory_order_relaxed);
+  s.scans_refused = refused_.load(std::memory_order_relaxed);
+  s.paths_applied = paths_applied_.load(std::memory_order_relaxed);
+  s.lag_resyncs = lag_resyncs_.load(std::memory_order_relaxed);
+  s.coverage = coverage_.load(std::memory_order_relaxed);
+  s.explored_m3 = explored_.load(std::memory_order_relaxed);
+  s.reachable_m3 = truth_.reachableVolume();  // fixed at construction
+  s.collisions = collisions_.load(std::memory_order_relaxed);
+  if (stopped_.load() || !thread_) {
+    s.distance_m = vehicle_.distanceFlown();
+    s.position = vehicle_.position();
+  }
+  return s;
+}
+
+std::optional<rt::StageThreadApplied> SimSensor::applied() const {
+  if (!thread_) return std::nullopt;
+  return thread_->applied();
+}
+
+}  // namespace topex::daemon

@@ -1,0 +1,134 @@
+#include "topex/daemon/stats_json.hpp"
+
+#include "topex/mavlink/frame.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace topex::daemon {
+
+namespace {
+
+nlohmann::json latency(const rt::LatencyStats& s, double budget_ms, std::uint64_t misses) {
+  return {{"count", s.count},   {"p50_ms", s.p50_ms}, {"p90_ms", s.p90_ms},
+          {"p99_ms", s.p99_ms}, {"max_ms", s.max_ms}, {"mean_ms", s.mean_ms},
+          {"budget_ms", budget_ms}, {"misses", misses}};
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+nlohmann::json makeStats(const StatsInputs& in) {
+  nlohmann::json j;
+  j["pipeline"] = in.pipeline.kind;
+  j["sensor"] = in.sensor;
+  j["world"] = in.world;
+  j["run_s"] = in.run_s;
+  j["stop_ms"] = in.stop_ms;
+
+  const rt::EndToEndReport& e2e = in.monitor.end_to_end;
+  j["end_to_end"] = latency(e2e.latency, e2e.budget_ms, e2e.misses);
+  nlohmann::json stages = nlohmann::json::object();
+  for (const rt::StageReport& s : in.monitor.stages) {
+    nlohmann::json st = latency(s.service, s.budget_ms, s.misses);
+    st["age_p50_ms"] = s.age.p50_ms;
+    st["age_p99_ms"] = s.age.p99_ms;
+    st["age_max_ms"] = s.age.max_ms;
+    stages[s.name] = st;
+  }
+  j["stages"] = stages;
+
+  nlohmann::json rings = nlohmann::json::object();
+  std::uint64_t drops = 0;
+  for (const RingStats& r : in.pipeline.rings) {
+    rings[r.name] = {{"drops", r.drops}, {"pushed", r.pushed}, {"capacity", r.capacity},
+                     {"policy", r.policy}};
+    drops += r.drops;
+  }
+  j["rings"] = rings;
+  j["drops_total"] = drops;
+  j["shed_total"] = in.pipeline.shed;
+  j["deadline_misses_total"] = totalMisses(in.monitor);
+
+  j["datagrams"] = {{"in", in.fc.datagrams_in},
+                    {"out", in.fc.frames_out},
+                    {"rejected", in.fc.rejected},
+                    {"send_errors", in.fc.send_errors},
+                    {"recv_errors", in.fc.recv_errors}};
+  nlohmann::json fcj = {{"setpoints_out", in.fc.setpoints_out},
+                        {"heartbeats_out", in.fc.heartbeats_out},
+                        {"status_out", in.fc.status_out},
+                        {"alive", in.fc.fc_alive}};
+  if (in.fc.link) {
+    const fc::FcLinkCounters& c = *in.fc.link;
+    fcj["heartbeats_in"] = c.fc_heartbeats;
+    fcj["poses_in"] = c.poses;
+    fcj["foreign_frames"] = c.foreign_frames;
+    fcj["commands_in"] = c.commands;
+    nlohmann::json reasons = nlohmann::json::object();
+    for (std::size_t i = 0; i < mavlink::kRejectReasonCount; ++i) {
+      reasons[mavlink::toString(static_cast<mavlink::RejectReason>(i))] = c.parse.rejected[i];
+    }
+    fcj["rejected_by_reason"] = reasons;
+  }
+  fcj["pose"] = in.fc.fc_pose ? nlohmann::json{{"position_enu", vec(in.fc.fc_pose->position_enu)},
+                                               {"yaw_enu", in.fc.fc_pose->yaw_enu}}
+                              : nlohmann::json(nullptr);
+  fcj["target"] = in.fc.target ? nlohmann::json{{"position_enu", vec(in.fc.target->position_enu)},
+                                                {"yaw_enu", in.fc.target->yaw_enu},
+                                                {"hold", in.fc.target->hold}}
+                               : nlohmann::json(nullptr);
+  j["fc"] = fcj;
+
+  nlohmann::json ex = {{"state", in.pipeline.status},
+                       {"mode", in.pipeline.mode},
+                       {"scans_in", in.pipeline.scans_in},
+                       {"scans_planned", in.pipeline.scans_planned},
+                       {"plans_out", in.pipeline.plans_out},
+                       {"graph",
+                        {{"nodes", in.pipeline.graph_nodes},
+                         {"edges", in.pipeline.graph_edges},
+                         {"coverage_nodes", in.pipeline.coverage_nodes},
+                         {"frontier_nodes", in.pipeline.frontier_nodes}}}};
+  ex["goal"] = in.pipeline.goal ? vec(*in.pipeline.goal) : nlohmann::json(nullptr);
+  if (in.sim) {
+    ex["coverage"] = in.sim->coverage;
+    ex["explored_m3"] = in.sim->explored_m3;
+    ex["reachable_m3"] = in.sim->reachable_m3;
+    ex["distance_m"] = in.sim->distance_m;
+    ex["collisions"] = in.sim->collisions;
+    ex["sim_scans"] = in.sim->scans;
+    ex["sim_lag_resyncs"] = in.sim->lag_resyncs;
+    ex["position"] = vec(in.sim->position);
+  }
+  j["exploration"] = ex;
+
+  nlohmann::json threads = nlohmann::json::object();
+  for (const rt::StageThreadApplied& t : in.threads) {
+    threads[t.name] = {{"pinned", t.pinned()},  {"core", t.core},
+                       {"pin_error", t.pin_error ? std::strerror(t.pin_error) : ""},
+                       {"fifo", t.fifo()},      {"fifo_priority", t.fifo_priority},
+                       {"fifo_error", t.fifo_error ? std::strerror(t.fifo_error) : ""}};
+  }
+  j["threads"] = threads;
+  return j;
+}
+
+void writeStats(const nlohmann::json& stats, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path + ": cannot write stats: " + std::strerror(errno));
+    out << stats.dump(2) << '\n';
+    if (!out) throw std::runtime_error(path + ": cannot write stats");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error(path + ": cannot write stats: " + std::strerror(errno));
+  }
+}
+
+}  // namespace topex::daemon
