@@ -8,3 +8,14 @@ topex_add_test(test_daemon_run SOURCES test_daemon_run.cpp
   DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(test_daemon_run PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
 add_dependencies(test_daemon_run topexd)
+
+# The same run against node-mavlink as the autopilot; skips itself without node or node_modules.
+find_program(TOPEX_NODE_EXECUTABLE node)
+if(NOT TOPEX_NODE_EXECUTABLE)
+  set(TOPEX_NODE_EXECUTABLE "")
+endif()
+topex_add_test(test_daemon_node_peer SOURCES test_daemon_node_peer.cpp
+  DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_node_peer PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
+  TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
+add_dependencies(test_daemon_node_peer topexd)
