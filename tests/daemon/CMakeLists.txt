@@ -2,6 +2,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 topex_add_test(test_daemon_config SOURCES test_daemon_config.cpp DEPS topex_daemon)
 topex_add_test(test_daemon_carrot SOURCES test_carrot.cpp DEPS topex_daemon)
+topex_add_test(test_daemon_serial_pipeline SOURCES test_serial_pipeline.cpp DEPS topex_daemon)
 
 # End-to-end runs of the built binary; the test plays the autopilot on loopback.
 topex_add_test(test_daemon_run SOURCES test_daemon_run.cpp
