@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ std::string tempPath(const std::string& name) {
   return (fs::temp_directory_path() / ("topexd-" + std::to_string(getpid()) + "-" + name)).string();
 }
 
+constexpr int kNoisePerReply = 40;
+
 // What the fake autopilot saw.
 struct Seen {
   std::vector<double> heartbeat_s;  // arrival times since the start, s
@@ -44,6 +47,7 @@ struct Seen {
   std::vector<std::string> status;
   std::size_t rejected = 0;
   bool replied = false;
+  int noise_sent = 0;  // hostile datagrams sent
 };
 
 // Receives until the daemon exits (or `limit`), answering as the autopilot: HEARTBEAT and a
@@ -55,6 +59,8 @@ Seen playAutopilot(fc::UdpSocket& socket, Subprocess& daemon, std::chrono::secon
   mav::Sender autopilot(1, mav::kMavCompIdAutopilot1);
   std::optional<fc::Ipv4Address> daemon_address;
   std::vector<std::uint8_t> buf(mav::kMaxDatagramLen);
+  std::mt19937 rng(7);
+  std::vector<std::uint8_t> noise;
   const auto begin = Clock::now();
   auto next_reply = begin;
   while (Clock::now() - begin < limit) {
@@ -92,10 +98,20 @@ Seen playAutopilot(fc::UdpSocket& socket, Subprocess& daemon, std::chrono::secon
       mav::LocalPositionNed pos{1000, 1.0f, 2.0f, -3.0f, 0, 0, 0};
       n = autopilot.encode(pos, frame);
       (void)socket.sendTo(std::span<const std::uint8_t>(frame.data(), n), *daemon_address);
+      // Hostile input: a truncated HEARTBEAT once, then with each reply a batch of random
+      // datagrams of random sizes, half starting with the v2 magic byte (batches, so that the
+      // kernel's receive buffer does not overflow and the count below is exact). Each must be
+      // counted and dropped, never crash or stall the setpoint stream (gaps checked below).
       if (!seen.replied) {
         const std::uint8_t junk[] = {0xFD, 0x09, 0x00, 0x00, 0x00, 0x01, 0x01, 0x00, 0x00, 0x00, 0x42};
-        (void)socket.sendTo(junk, *daemon_address);
+        if (socket.sendTo(junk, *daemon_address).status == fc::IoStatus::kOk) ++seen.noise_sent;
         seen.replied = true;
+      }
+      for (int i = 0; i < kNoisePerReply; ++i) {
+        noise.resize(1 + rng() % 600);
+        for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+        if (i % 2 == 0) noise[0] = mav::kMagicV2;
+        if (socket.sendTo(noise, *daemon_address).status == fc::IoStatus::kOk) ++seen.noise_sent;
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -171,8 +187,10 @@ TEST(DaemonRun, StreamsToTheAutopilotAndWritesStats) {
   for (const char* k : {"drops_total", "shed_total", "deadline_misses_total"}) {
     EXPECT_TRUE(s.contains(k)) << k;
   }
-  EXPECT_GE(s["datagrams"]["in"].get<int>(), 3);
-  EXPECT_GE(s["datagrams"]["rejected"].get<int>(), 1) << "the garbage datagram was not counted";
+  ASSERT_GE(seen.noise_sent, 3 * kNoisePerReply);
+  EXPECT_GE(s["datagrams"]["in"].get<int>(), seen.noise_sent + 3);
+  EXPECT_GE(s["datagrams"]["rejected"].get<int>(), seen.noise_sent)
+      << "hostile datagrams were not all counted";
   EXPECT_GE(s["datagrams"]["out"].get<std::size_t>(), seen.setpoints.size());
   EXPECT_GE(s["fc"]["heartbeats_in"].get<int>(), 1);
   ASSERT_FALSE(s["fc"]["pose"].is_null());
