@@ -41,19 +41,52 @@ Eigen::Vector3d FrontierPlanner::pointOf(const Eigen::Vector3i& c) const {
          Eigen::Vector3d::Constant(0.5 * map_.resolution());
 }
 
-void FrontierPlanner::blacklist(const Eigen::Vector3d& x) {
+void FrontierPlanner::blacklistFrontier(const Eigen::Vector3d& x) {
+  // The failed frontier itself: the frontier cells within goal_seen_radius of x and those joined
+  // to them (26-adjacency) within blacklist_radius. Cells that are no frontier now (space not
+  // yet seen, another opening not joined to this one) are left alone, so a way on that shows
+  // later is still taken.
   const double s = params_.frontier_stride;
-  const int r = static_cast<int>(std::ceil(params_.blacklist_radius / s));
+  const int r = static_cast<int>(std::ceil(params_.goal_seen_radius / s));
   const Eigen::Vector3i c = (x / s).array().floor().cast<int>();
+  std::deque<Key> queue;
+  std::unordered_set<Key> seen;
   for (int dz = -r; dz <= r; ++dz)
     for (int dy = -r; dy <= r; ++dy)
       for (int dx = -r; dx <= r; ++dx) {
         const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
-        if ((pointOf(n) - x).norm() > params_.blacklist_radius) continue;
         const Key k = keyOf(n);
-        blocked_.insert(k);
-        frontier_.erase(k);
+        if (frontier_.count(k) && (pointOf(n) - x).norm() <= params_.goal_seen_radius) {
+          seen.insert(k);
+          queue.push_back(k);
+        }
       }
+  while (!queue.empty()) {
+    const Key k = queue.front();
+    queue.pop_front();
+    const Eigen::Vector3i ck = cellOf(k);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Eigen::Vector3i n = ck + Eigen::Vector3i(dx, dy, dz);
+          const Key nk = keyOf(n);
+          if (frontier_.count(nk) && (pointOf(n) - x).norm() <= params_.blacklist_radius &&
+              seen.insert(nk).second) {
+            queue.push_back(nk);
+          }
+        }
+  }
+  for (Key k : seen) {
+    blocked_.insert(k);
+    frontier_.erase(k);
+  }
+}
+
+bool FrontierPlanner::nearUnobservable(const Eigen::Vector3d& x) const {
+  for (const Eigen::Vector3d& u : unobservable_) {
+    if ((u - x).norm() <= params_.blacklist_radius) return true;
+  }
+  return false;
 }
 
 void FrontierPlanner::updateFrontier(const Eigen::Vector3d& center) {
@@ -87,19 +120,21 @@ void FrontierPlanner::updateFrontier(const Eigen::Vector3d& center) {
       for (int x = 1; x + 1 < dims.x(); ++x) {
         if (states[index(x, y, z)] != CellState::Free) continue;
         bool borders_unknown = false;
-        for (const auto& d : kNeighbours) {
+        bool sideways = false;  // an unknown neighbour beside it, not only above or below
+        for (int i = 0; i < 6; ++i) {
+          const auto& d = kNeighbours[i];
           if (states[index(x + d[0], y + d[1], z + d[2])] == CellState::Unknown) {
             borders_unknown = true;
-            break;
+            sideways = sideways || i < 4;
           }
         }
         if (!borders_unknown) continue;
         const Eigen::Vector3i c = lo + Eigen::Vector3i(x - 1, y - 1, z - 1);
         const Key k = keyOf(c);
         if (blacklisted(k)) continue;
-        if (!map_.isSphereClear(pointOf(c), params_.wall_clearance, /*unknown_is_free=*/true)) {
-          continue;
-        }
+        if (!sideways && nearUnobservable(pointOf(c))) continue;
+        const double clearance = sideways ? params_.wall_clearance : params_.floor_gap_clearance;
+        if (!map_.isSphereClear(pointOf(c), clearance, /*unknown_is_free=*/true)) continue;
         frontier_.insert(k);
       }
 }
@@ -164,6 +199,33 @@ bool FrontierPlanner::frontierNear(const Eigen::Vector3d& x, double radius) cons
   return false;
 }
 
+void FrontierPlanner::clearEnd(std::vector<Eigen::Vector3d>& path) const {
+  // A* treats unknown space as free and may end the path on the frontier cell itself, next to
+  // the unknown space it borders: that may be a floor or a wall the sensor has not seen. The
+  // path ends instead at the last point within goal_backoff of its end that keeps
+  // goal_clearance from everything not known free; with none, it is kept as it is (the sensor
+  // sees the space ahead as the robot flies and the path check stops it short).
+  constexpr double kStep = 0.1;  // m
+  double walked = 0.0;
+  for (size_t i = path.size(); i-- > 1;) {
+    const Eigen::Vector3d a = path[i - 1], b = path[i];
+    const double length = (b - a).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / kStep)));
+    for (int k = n; k >= 0; --k) {
+      const double back = walked + length * (1.0 - static_cast<double>(k) / n);
+      if (back > params_.goal_backoff) return;
+      const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(k) / n);
+      if (map_.isSphereClear(q, params_.goal_clearance, /*unknown_is_free=*/false)) {
+        path.resize(i + 1);
+        path[i] = q;
+        if (k == 0) path.pop_back();
+        return;
+      }
+    }
+    walked += length;
+  }
+}
+
 bool FrontierPlanner::chooseGoal(const Eigen::Vector3d& p) {
   struct Candidate {
     double distance;
@@ -201,12 +263,17 @@ bool FrontierPlanner::chooseGoal(const Eigen::Vector3d& p) {
     ++tried;
     Path path = cylinderAstar(map_, p, c.target, params_.path);
     if (!path.found()) {
+      // Through unknown space the search may run out of expansions on a long way round; the
+      // frontier cell is known free, and so is the way the robot came: search known space.
+      path = cylinderAstar(map_, p, c.target, params_.known_path);
+    }
+    if (!path.found()) {
       // A failure counts once per failure_period: chooseGoal runs every period while no goal is
       // found, and the same search on the same map fails the same way.
       auto [it, fresh] = failures_.try_emplace(c.key, Failures{0, -1e9});
       if (now_ - it->second.last_time >= params_.failure_period) {
         it->second.last_time = now_;
-        if (++it->second.count >= params_.max_goal_failures) blacklist(c.target);
+        if (++it->second.count >= params_.max_goal_failures) blacklistFrontier(c.target);
       }
       continue;
     }
@@ -221,6 +288,12 @@ bool FrontierPlanner::chooseGoal(const Eigen::Vector3d& p) {
     }
   }
   if (!best_path.found()) return false;
+  clearEnd(best_path.waypoints);
+  if ((best_target - progress_target_).norm() > params_.progress_radius) {
+    progress_target_ = best_target;
+    progress_best_ = (best_target - p).norm();
+    progress_time_ = now_;
+  }
   path_ = std::move(best_path.waypoints);
   target_ = best_target;
   have_goal_ = true;
@@ -248,8 +321,33 @@ PlanOutput FrontierPlanner::step(const Scan& scan, const Pose& pose, double time
       const bool reached = (target_ - p).norm() <= params_.goal_reached_distance ||
                            path_.empty() || (path_.back() - p).norm() <= 0.3;
       const bool seen = !frontierNear(target_, params_.goal_seen_radius);
-      if (reached && !seen) blacklist(target_);  // there, and it is still unknown: unobservable
-      if (reached || seen || blocked) {
+      if (reached && !seen) {
+        // There, and it is still unknown: unobservable from here.
+        blacklistFrontier(target_);
+        unobservable_.push_back(target_);
+      }
+      // Yamauchi's rule: a destination the robot makes no progress toward for a while is
+      // inaccessible. The record is kept across re-plans to the same place (a path that is
+      // blocked again and again is no progress).
+      const double d = (target_ - p).norm();
+      if (d < progress_best_ - params_.progress_step) {
+        progress_best_ = d;
+        progress_time_ = now_;
+      }
+      bool stuck = !reached && !seen && now_ - progress_time_ > params_.progress_timeout;
+      if (blocked && !reached && !seen) {
+        // A path blocked as the map grows counts as a failure of where it went, once per
+        // failure_period, as an A* failure does.
+        const Eigen::Vector3i region =
+            (target_ / params_.progress_radius).array().floor().cast<int>();
+        auto [it, fresh] = blocked_failures_.try_emplace(keyOf(region), Failures{0, -1e9});
+        if (now_ - it->second.last_time >= params_.failure_period) {
+          it->second.last_time = now_;
+          stuck = stuck || ++it->second.count >= params_.max_goal_failures;
+        }
+      }
+      if (stuck) blacklistFrontier(target_);
+      if (reached || seen || blocked || stuck) {
         have_goal_ = false;
         path_.clear();
         path_changed_ = true;
