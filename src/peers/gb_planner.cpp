@@ -274,6 +274,7 @@ void GbPlanner::recordTrack(const Eigen::Vector3d& p) {
   }
   const int id = global_.addVertex(p);
   global_gain_.push_back(0.0);
+  global_blocked_.push_back(0);
   if (last_track_vertex_ >= 0) global_.addEdge(last_track_vertex_, id);
   last_track_vertex_ = id;
 }
@@ -331,6 +332,7 @@ void GbPlanner::rememberFrontiers(const Eigen::Vector3d& p, const ShortestPaths&
     via.insert(via.end(), branch.begin() + 1, branch.end() - 1);
     const int id = global_.addVertex(x);
     global_gain_.push_back(local_gains_[static_cast<size_t>(v)]);
+    global_blocked_.push_back(0);
     global_.addEdge(last_track_vertex_, id, std::move(via));
     taken.push_back(x);
     ++added;
@@ -473,6 +475,11 @@ PlanOutput GbPlanner::step(const Scan& scan, const Pose& pose, double time) {
       mode_.clear();
       plan = true;
     } else if (blocked) {
+      // The route to the frontier was blocked by what has been seen since: routed again, and
+      // after max_global_failures blocked routes the frontier is given up as unreachable.
+      if (++global_blocked_[static_cast<size_t>(global_target_)] >= params_.max_global_failures) {
+        global_gain_[static_cast<size_t>(global_target_)] = 0.0;
+      }
       plan = true;
       if (planGlobal(p)) plan = false;
     }
@@ -485,11 +492,23 @@ PlanOutput GbPlanner::step(const Scan& scan, const Pose& pose, double time) {
   if (plan) {
     last_plan_time_ = time;
     last_plan_failed_ = false;
-    if (planLocal(p) || planGlobal(p)) {
+    if (planLocal(p)) {
       status_ = PlannerStatus::Exploring;
+    } else if (planGlobal(p)) {
+      status_ = PlannerStatus::Exploring;
+      global_failures_ = 0;
     } else {
       last_plan_failed_ = true;
       setPath({}, "");
+      // Remembered frontiers are left but no route to any of them: tried again as the map
+      // grows, and given up after max_global_failures tries failure_period apart (GBPlanner's
+      // global planner stops when no frontier vertex it can reach is left).
+      if (!globalFrontiers().empty() && time - last_global_failure_ >= params_.failure_period) {
+        last_global_failure_ = time;
+        if (++global_failures_ >= params_.max_global_failures) {
+          std::fill(global_gain_.begin(), global_gain_.end(), 0.0);
+        }
+      }
       // Neither local nor remembered gain is left.
       status_ = globalFrontiers().empty() ? PlannerStatus::Complete : PlannerStatus::Exploring;
     }

@@ -104,5 +104,40 @@ TEST(FrontierPlanner, AnUnreachableFrontierIsNotGivenUpWithinSeconds) {
   EXPECT_GE(completed_at, limit - planner.params().failure_period);
 }
 
+TEST(FrontierPlanner, AnOpeningNextToAnUnobservableFrontierIsStillTaken) {
+  // The robot hovers at the centre of a known ball; nothing it scans clears the ball's shell, so
+  // the shell is reached and not cleared: unobservable. Then a way on shows 2 m away on the
+  // failed target's side, inside blacklist_radius of it. The planner must take it, not report
+  // Complete (the 3 m blacklist of every lattice cell round a failed target shut such openings
+  // for good; cave seed 1 stopped at 26 % that way).
+  FrontierPlannerParams params;
+  params.goal_reached_distance = 1.5;  // the shell's target is about 1 m from the robot
+  FrontierPlanner planner(params);
+  const Eigen::Vector3d p(0.1, 0.1, 0.1);
+  planner.mutableMap().markFree(p, 1.0);
+  Pose pose;
+  pose.position = p;
+  const Scan scan;  // nothing new is seen
+  PlanOutput out = planner.step(scan, pose, 0.0);
+  ASSERT_TRUE(out.goal.has_value());
+  const Eigen::Vector3d failed = *out.goal;
+  ASSERT_LE((failed - p).norm(), params.goal_reached_distance);
+  out = planner.step(scan, pose, 1.0);  // reached, still a frontier: given up
+  Eigen::Vector3d side = failed - p;
+  side.z() = 0.0;  // a way on at the robot's height, beside the failed target
+  side = side.norm() > 1e-6 ? side.normalized() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d opening = p + 2.0 * side;
+  planner.mutableMap().markFree(opening, 1.2);  // the robot's side of it is known free
+  int near_failed = 0;
+  for (int t = 2; t <= 4; ++t) out = planner.step(scan, pose, t);
+  for (const Eigen::Vector3d& x : planner.frontierCells()) {
+    if ((x - failed).norm() <= params.blacklist_radius) ++near_failed;
+  }
+  EXPECT_GT(near_failed, params.min_cluster_cells);
+  EXPECT_EQ(out.status, PlannerStatus::Exploring);
+  ASSERT_TRUE(out.goal.has_value());
+  EXPECT_GT((*out.goal - p).dot(side), 1.0) << "goal " << out.goal->transpose();
+}
+
 }  // namespace
 }  // namespace topex

@@ -76,6 +76,10 @@ struct GbPlannerParams {
   double global_distance_penalty = 0.02;  // γ, 1/m: gain·exp(−γ·route length)
   double global_reached_distance = 1.0;   // m, re-positioning ends this close to the frontier
   double path_check_radius = 0.45;  // m, clearance the remaining path keeps as the map grows
+  // At a dead end with remembered frontiers but no route to any: tries, failure_period apart,
+  // before they are forgotten and the exploration is complete.
+  int max_global_failures = 3;
+  double failure_period = 5.0;      // s
 };
 
 struct VertexGain {
@@ -164,6 +168,7 @@ class GbPlanner final : public ExplorationPlanner {
   std::vector<double> local_gains_;
   RoadGraph global_;
   std::vector<double> global_gain_;    // per global vertex; > 0 marks a remembered frontier
+  std::vector<int> global_blocked_;    // per global vertex: routes to it found blocked
   int last_track_vertex_ = -1;
   std::vector<Eigen::Vector3d> path_;
   std::string mode_;
@@ -173,6 +178,8 @@ class GbPlanner final : public ExplorationPlanner {
   bool path_changed_ = false;
   bool last_plan_failed_ = false;
   int repositionings_ = 0;
+  int global_failures_ = 0;            // dead ends in a row with no route to a frontier
+  double last_global_failure_ = -1e9;
   PlannerStatus status_ = PlannerStatus::Starting;
   bool started_ = false;
 };
