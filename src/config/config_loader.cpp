@@ -29,6 +29,9 @@ class Section {
     }
   }
 
+  // A key another loader reads from the same file (the daemon's section).
+  void ignore(const std::string& key) { seen_.insert(key); }
+
   Section sub(const std::string& key) {
     seen_.insert(key);
     return Section(node_ ? node_[key] : YAML::Node(), join(key), origin_);
@@ -108,6 +111,7 @@ void readAstar(Section s, CylinderAstarParams& a) {
 }
 
 void readAll(Section root, TopexConfig& c) {
+  root.ignore("daemon");  // topexd's own section, read and checked by the daemon's loader
   // One place for the two sensor ranges of the paper; every module that uses them follows.
   double detection = c.explorer.map.detection_range;
   double coverage = c.explorer.coverage.coverage_range;

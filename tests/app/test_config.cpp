@@ -98,5 +98,13 @@ TEST(Config, MissingFileIsAnError) {
   }
 }
 
+TEST(Config, TheDaemonSectionIsLeftToTheDaemon) {
+  // topexd reads `daemon:` from the same file; the core loader must neither reject nor read it,
+  // while a typo beside it is still caught.
+  const TopexConfig c = parseConfig("daemon: {fc: {setpoint_rate_hz: 20}}\nvehicle: {max_speed: 1.0}\n", "t");
+  EXPECT_DOUBLE_EQ(c.vehicle.max_speed, 1.0);
+  EXPECT_THROW(parseConfig("daemon: {}\ndaemonn: {}\n", "t"), std::exception);
+}
+
 }  // namespace
 }  // namespace topex

@@ -5,7 +5,7 @@ topex_add_test(test_daemon_carrot SOURCES test_carrot.cpp DEPS topex_daemon)
 topex_add_test(test_daemon_serial_pipeline SOURCES test_serial_pipeline.cpp DEPS topex_daemon)
 
 # End-to-end runs of the built binary; the test plays the autopilot on loopback.
-topex_add_test(test_daemon_run SOURCES test_daemon_run.cpp
+topex_add_test(test_daemon_run SERIAL SOURCES test_daemon_run.cpp
   DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(test_daemon_run PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
 add_dependencies(test_daemon_run topexd)
@@ -15,7 +15,7 @@ find_program(TOPEX_NODE_EXECUTABLE node)
 if(NOT TOPEX_NODE_EXECUTABLE)
   set(TOPEX_NODE_EXECUTABLE "")
 endif()
-topex_add_test(test_daemon_node_peer SOURCES test_daemon_node_peer.cpp
+topex_add_test(test_daemon_node_peer SERIAL SOURCES test_daemon_node_peer.cpp
   DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon_node_peer PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
   TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
