@@ -7,3 +7,14 @@ add_executable(bench_spsc_ring bench_spsc_ring.cpp)
 target_link_libraries(bench_spsc_ring PRIVATE topex_rt Boost::headers benchmark::benchmark
   Threads::Threads)
 topex_set_warnings(bench_spsc_ring)
+
+# Single-threaded microbenchmarks of the core on simulated cave scans. Run with taskset -c 0.
+add_executable(bench_mapping bench_mapping.cpp)
+target_link_libraries(bench_mapping PRIVATE topex_mapping topex_sim topex_octomap
+  benchmark::benchmark)
+topex_set_warnings(bench_mapping)
+
+add_executable(bench_core bench_core.cpp)
+target_link_libraries(bench_core PRIVATE topex_planning topex_graph topex_frontier topex_mapping
+  topex_sim benchmark::benchmark)
+topex_set_warnings(bench_core)
