@@ -56,6 +56,7 @@ explorer:
   goal_continuation_radius: 6.0  # m, a covered goal's successor this close is followed on
   start_free_radius: 1.0   # m, assumed free round the first pose
   max_goal_failures: 5     # planning failures before a region is given up
+  track_spacing: 0.5       # m, spacing of the flown track kept for edges between nodes
   path_astar:              # A* from the robot to its goal
     step: 0.4
     radius_factor: 0.5

@@ -1,6 +1,7 @@
 #include "topex/graph/topological_map_builder.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -237,6 +238,58 @@ TopologicalMapBuilder::Result TopologicalMapBuilder::addCoverage(
                                        frontiers.removed_frontier_nodes.begin(),
                                        frontiers.removed_frontier_nodes.end());
   return result;
+}
+
+bool TopologicalMapBuilder::linkAlongTrack(int a, int b, const std::vector<Eigen::Vector3d>& track,
+                                           const OccupancyMap& map,
+                                           TopologicalGraph& graph) const {
+  const GraphNode* node_a = graph.node(a);
+  const GraphNode* node_b = graph.node(b);
+  assert(node_a != nullptr && node_b != nullptr && !track.empty());
+  if (node_a->kind != NodeKind::Coverage || node_b->kind != NodeKind::Coverage) return false;
+  const std::vector<Eigen::Vector3d> head =
+      coverageLinkPath(map, node_a->position, track.front(), params_.astar);
+  const std::vector<Eigen::Vector3d> tail =
+      coverageLinkPath(map, track.back(), node_b->position, params_.astar);
+  if (head.empty() || tail.empty()) return false;
+  std::vector<Eigen::Vector3d> path = head;
+  auto append = [&path](const Eigen::Vector3d& x) {
+    if ((x - path.back()).norm() > 1e-6) path.push_back(x);
+  };
+  // Excursions (out into a dead end and back) are cut: from each kept point the track resumes
+  // at the last point that came back within kLoopJoin of it.
+  constexpr double kLoopJoin = 0.75;  // m
+  for (std::size_t i = 0; i < track.size();) {
+    append(track[i]);
+    std::size_t next = i + 1;
+    for (std::size_t k = track.size() - 1; k > i + 1; --k) {
+      if ((track[k] - track[i]).norm() <= kLoopJoin) {
+        next = k + 1;
+        break;
+      }
+    }
+    i = next;
+  }
+  append(track.back());
+  for (const Eigen::Vector3d& x : tail) append(x);
+  // The flight cleared the walls by the vehicle's radius only; an edge must keep the planner's
+  // clearance, or a route along it leaves no room for tracking error. Greedy line of sight then
+  // drops the track's wiggles.
+  std::vector<Eigen::Vector3d> straight{path.front()};
+  for (std::size_t i = 0; i + 1 < path.size();) {
+    std::size_t j = path.size() - 1;
+    while (j > i + 1 && !straightLineFlyable(map, path[i], path[j], params_.astar.robot_radius)) --j;
+    if (!straightLineFlyable(map, path[i], path[j], params_.astar.robot_radius)) return false;
+    straight.push_back(path[j]);
+    i = j;
+  }
+  path = std::move(straight);
+  const double cost = polylineLength(path);
+  if (const std::optional<GraphEdge> existing = graph.edge(a, b); existing && existing->cost <= cost) {
+    return true;
+  }
+  graph.addEdge(a, b, cost, std::move(path));
+  return true;
 }
 
 TopologicalMapBuilder::Result TopologicalMapBuilder::updateFrontiers(

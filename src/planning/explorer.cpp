@@ -50,6 +50,7 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
       extractFrontierPoints(scan.points, scan.origin, coverage_, params_.frontier);
   frontier_buffer_.insert(frontier_buffer_.end(), fresh.begin(), fresh.end());
   updateHeading(p);
+  if (track_.empty() || (p - track_.back()).norm() >= params_.track_spacing) track_.push_back(p);
 
   PlanOutput out;
   const std::vector<Eigen::Vector3d> previous_path = path_;
@@ -74,11 +75,12 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
       status_ = PlannerStatus::Exploring;
     }
   }
+  // Any re-plan counts, even one to the same goal with as many waypoints: the vehicle must drop
+  // a path the planner found blocked. Trimming passed waypoints alone is no change.
+  out.path_changed = path_ != previous_path;
   trimPassed(path_, p);
   out.status = status_;
   out.path = path_;
-  out.path_changed = path_.size() != previous_path.size() ||
-                     (!path_.empty() && path_.back() != previous_path.back());
   if (!path_.empty()) out.goal = path_.back();
   out.mode = mode_;
   return out;
@@ -129,7 +131,15 @@ void Explorer::updateTopology(const Eigen::Vector3d& p) {
   if (new_index >= 0) {  // Alg. 2
     TopologicalMapBuilder::Result result =
         graph_builder_.addCoverage(p, new_index, coverage_, ders_, changed, map_, graph_);
+    const int previous = current_node_;
     current_node_ = result.coverage_node;
+    if (previous >= 0 && previous != current_node_ && graph_.node(previous) != nullptr) {
+      // The robot flew from one node's region into another's: that flight is an edge, whether
+      // or not their polyhedra overlapped when the later node was made.
+      if (track_.empty() || (p - track_.back()).norm() > 1e-9) track_.push_back(p);
+      graph_builder_.linkAlongTrack(previous, current_node_, track_, map_, graph_);
+    }
+    if (previous != current_node_) track_.assign(1, p);
     // A new coverage node is a new place to link from: regions that no node could reach
     // before get another try.
     if (!result.merged) relinkUnlinked(p);
@@ -188,6 +198,22 @@ bool Explorer::segmentClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   return true;
 }
 
+bool Explorer::legClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& p, bool unknown_is_free) const {
+  // A new straight leg gets the planner's clearance, not the looser re-check's: a position
+  // controller cuts the corners between legs, and a leg that grazes a wall leaves no room.
+  if (!map_.isSegmentFree(a, b, unknown_is_free)) return false;
+  const double length = (b - a).norm();
+  const int samples = std::max(1, static_cast<int>(std::ceil(length / map_.resolution())));
+  for (int i = 0; i <= samples; ++i) {
+    const Eigen::Vector3d q = a + (b - a) * (static_cast<double>(i) / samples);
+    if ((q - p).norm() < 0.5 * params_.path.robot_radius) continue;  // where the robot is now
+    if (!map_.isSphereClear(q, params_.path.robot_radius, /*unknown_is_free=*/true)) return false;
+  }
+  return !steepThroughUnknown(map_, a, b, params_.path.unknown_max_slope_deg,
+                              params_.path.body_radius, p, params_.path.body_range);
+}
+
 bool Explorer::polylineClear(const std::vector<Eigen::Vector3d>& path,
                              const Eigen::Vector3d& p) const {
   for (size_t i = 1; i < path.size(); ++i) {
@@ -199,6 +225,15 @@ bool Explorer::polylineClear(const std::vector<Eigen::Vector3d>& path,
     }
   }
   return true;
+}
+
+bool Explorer::flyable(const Path& path, const Eigen::Vector3d& p) const {
+  // A path the re-check would call blocked at once would be re-planned every period, and the
+  // robot would dither in place: such a path counts as no path.
+  if (!path.found()) return false;
+  std::vector<Eigen::Vector3d> ahead{p};
+  ahead.insert(ahead.end(), path.waypoints.begin(), path.waypoints.end());
+  return polylineClear(ahead, p);
 }
 
 bool Explorer::pathBlocked(const Eigen::Vector3d& p) const {
@@ -217,12 +252,7 @@ std::vector<Eigen::Vector3d> Explorer::shortcut(std::vector<Eigen::Vector3d> pat
   size_t i = 0;
   while (i + 1 < path.size()) {
     size_t j = path.size() - 1;
-    while (j > i + 1 &&
-           !(map_.isSegmentFree(path[i], path[j], true) && segmentClear(path[i], path[j], p) &&
-             !steepThroughUnknown(map_, path[i], path[j], params_.path.unknown_max_slope_deg,
-                                  params_.path.body_radius, p, params_.path.body_range))) {
-      --j;
-    }
+    while (j > i + 1 && !legClear(path[i], path[j], p, /*unknown_is_free=*/true)) --j;
     out.push_back(path[j]);
     i = j;
   }
@@ -264,7 +294,7 @@ bool Explorer::continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d& o
   }
   if (best < 0) return false;
   Path path = cylinderAstar(map_, p, viewpointOf(best), params_.path);
-  if (!path.found()) return false;
+  if (!flyable(path, p)) return false;
   goal_node_ = best;
   goal_der_ = graph_.node(best)->der_id;
   path_ = std::move(path.waypoints);
@@ -281,7 +311,7 @@ bool Explorer::planLocal(const Eigen::Vector3d& p) {
     if (!choice) return false;
     const GraphNode* node = graph_.node(choice->node);
     Path path = cylinderAstar(map_, p, viewpointOf(choice->node), params_.path);
-    if (path.found()) {
+    if (flyable(path, p)) {
       goal_node_ = choice->node;
       goal_der_ = node->der_id;
       path_ = std::move(path.waypoints);
@@ -315,7 +345,7 @@ bool Explorer::linkAllRegions() {
 bool Explorer::planGlobal(const Eigen::Vector3d& p) {
   // Dead end: Eq. (2) picks the goal, Alg. 3 plans to it through uncertainty.
   for (int attempt = 0; attempt < 6; ++attempt) {
-    const std::optional<FrontierChoice> choice = selectGlobalFrontier(graph_, p);
+    const std::optional<FrontierChoice> choice = selectGlobalFrontierAlongGraph(graph_, p, current_node_, params_.global.gamma);
     if (!choice) return false;
     if (routeTo(p, choice->node)) return true;
     setAside(choice->node);
@@ -328,11 +358,23 @@ bool Explorer::routeTo(const Eigen::Vector3d& p, int frontier_node) {
     GraphPath route =
         planThroughUncertainty(graph_, map_, current_node_, frontier_node, params_.global);
     if (!route.found()) return false;
-    // Join the robot to the route's first node (within a coverage spacing or so of it).
-    Path lead = cylinderAstar(map_, p, graph_.node(current_node_)->position, params_.path);
-    std::vector<Eigen::Vector3d> waypoints =
-        lead.found() ? lead.waypoints : std::vector<Eigen::Vector3d>{p};
-    for (const Eigen::Vector3d& w : route.waypoints) {
+    // Join the robot to the route: straight onto the farthest of its first waypoints in plain
+    // sight through known space, so a robot already past the first node does not fly back to
+    // it; else by A* to the first node (within a coverage spacing or so of it).
+    std::vector<Eigen::Vector3d> waypoints{p};
+    std::size_t join = route.waypoints.size();
+    for (std::size_t k = 0; k < route.waypoints.size(); ++k) {
+      const Eigen::Vector3d& w = route.waypoints[k];
+      if ((w - p).norm() > params_.goal_continuation_radius) break;
+      if (legClear(p, w, p, /*unknown_is_free=*/false)) join = k;
+    }
+    if (join == route.waypoints.size()) {
+      Path lead = cylinderAstar(map_, p, graph_.node(current_node_)->position, params_.path);
+      if (lead.found()) waypoints = std::move(lead.waypoints);
+      join = 0;
+    }
+    for (std::size_t k = join; k < route.waypoints.size(); ++k) {
+      const Eigen::Vector3d& w = route.waypoints[k];
       if ((w - waypoints.back()).norm() > 1e-6) waypoints.push_back(w);
     }
     waypoints = shortcut(std::move(waypoints), p);
@@ -365,7 +407,7 @@ bool Explorer::replanToGoal(const Eigen::Vector3d& p) {
   // method's high-level intents: no flip-flopping between goals as the robot moves.
   if (mode_ == "local") {
     Path path = cylinderAstar(map_, p, viewpointOf(goal_node_), params_.path);
-    if (!path.found()) return false;
+    if (!flyable(path, p)) return false;
     path_ = std::move(path.waypoints);
     return true;
   }

@@ -21,6 +21,45 @@ std::optional<FrontierChoice> selectGlobalFrontier(const TopologicalGraph& graph
   return best;
 }
 
+std::optional<FrontierChoice> selectGlobalFrontierAlongGraph(const TopologicalGraph& graph,
+                                                             const Eigen::Vector3d& p,
+                                                             int start_node, double gamma) {
+  const GraphNode* start = graph.node(start_node);
+  if (start == nullptr) return selectGlobalFrontier(graph, p);
+  std::map<int, double> distance;
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  distance[start_node] = (start->position - p).norm();
+  open.emplace(distance[start_node], start_node);
+  while (!open.empty()) {
+    const auto [d, current] = open.top();
+    open.pop();
+    if (d > distance[current]) continue;  // stale entry
+    // Frontier nodes are leaves: their positions lie in unknown space.
+    if (graph.node(current)->kind == NodeKind::Frontier) continue;
+    for (int next : graph.neighbours(current)) {
+      const std::optional<GraphEdge> e = graph.edge(current, next);
+      if (!e) continue;
+      const double candidate = d + e->cost;
+      auto known = distance.find(next);
+      if (known == distance.end() || candidate < known->second) {
+        distance[next] = candidate;
+        open.emplace(candidate, next);
+      }
+    }
+  }
+  std::optional<FrontierChoice> best;
+  for (const auto& [id, node] : graph.nodes()) {
+    if (node.kind != NodeKind::Frontier) continue;
+    auto known = distance.find(id);
+    const double d =
+        known != distance.end() ? known->second : gamma * (node.position - p).norm();
+    const double score = node.volume / (d + 1.0);  // Eq. (2)
+    if (!best || score > best->score) best = FrontierChoice{id, score};
+  }
+  return best;
+}
+
 namespace {
 
 // How the search reached a node: through a graph edge or a shortcut through uncertainty.

@@ -227,6 +227,46 @@ TEST(TopologicalMapBuilder, OverlapThroughThinWallGetsNoEdge) {
   EXPECT_FALSE(graph.hasEdge(n0, r.coverage_node));
 }
 
+// ---- edges along the flown track ----
+
+TEST(TopologicalMapBuilder, FlownTrackLinksNodesWhoseHullsNeverOverlapped) {
+  Hall h(/*pillar=*/true);
+  const int n0 = h.add(V(0, 0, 0), V(-4, -4, -1.5), V(1, 4, 1.5)).coverage_node;
+  const int n1 = h.add(V(6, 0, 0), V(5, -4, -1.5), V(10, 4, 1.5)).coverage_node;
+  ASSERT_FALSE(h.graph.hasEdge(n0, n1));  // the hulls are apart: Alg. 2 made no edge
+  // The robot flew round the pillar, with an excursion into a dead end and back on the way.
+  const std::vector<V> track{V(0.5, 0, 0), V(1.5, 1.5, 0), V(2.5, 2.0, 0), V(2.5, 3.5, 0),
+                             V(2.6, 2.1, 0), V(3.5, 2.0, 0), V(4.5, 1.5, 0), V(5.5, 0.2, 0)};
+  ASSERT_TRUE(h.builder.linkAlongTrack(n0, n1, track, h.map, h.graph));
+  const auto e = h.graph.edge(n0, n1);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_LT((e->path.front() - V(0, 0, 0)).norm(), 1e-9);
+  EXPECT_LT((e->path.back() - V(6, 0, 0)).norm(), 1e-9);
+  double length = 0.0;
+  for (std::size_t i = 1; i < e->path.size(); ++i) {
+    length += (e->path[i] - e->path[i - 1]).norm();
+    EXPECT_TRUE(h.map.isSegmentFree(e->path[i - 1], e->path[i], false)) << "segment " << i;
+    for (double t = 0.0; t <= 1.0; t += 0.05) {  // the planner's clearance, all along
+      const V x = e->path[i - 1] + t * (e->path[i] - e->path[i - 1]);
+      EXPECT_TRUE(h.map.isSphereClear(x, h.builder.params().astar.robot_radius, true)) << x.transpose();
+    }
+  }
+  EXPECT_NEAR(e->cost, length, 1e-9);
+  EXPECT_GT(e->cost, 6.3);     // round the pillar,
+  EXPECT_LT(e->cost, 6.0 + 3.0);  // not out into the dead end at y = 3.5 and back
+  for (const V& x : e->path) EXPECT_LT(x.y(), 3.0) << "the excursion was kept";
+}
+
+TEST(TopologicalMapBuilder, TrackThatCannotKeepClearanceGivesNoEdge) {
+  Hall h(/*pillar=*/true);
+  const int n0 = h.add(V(0, 0, 0), V(-4, -4, -1.5), V(1, 4, 1.5)).coverage_node;
+  const int n1 = h.add(V(6, 0, 0), V(5, -4, -1.5), V(10, 4, 1.5)).coverage_node;
+  // A "track" straight through the pillar is no proof of a way through.
+  const std::vector<V> track{V(1, 0, 0), V(3, 0, 0), V(5, 0, 0)};
+  EXPECT_FALSE(h.builder.linkAlongTrack(n0, n1, track, h.map, h.graph));
+  EXPECT_FALSE(h.graph.hasEdge(n0, n1));
+}
+
 // ---- Alg. 2, line 3 and lines 17–24: frontier nodes ----
 
 TEST(TopologicalMapBuilder, FrontierNodeInsideNewCoverageIsDeleted) {

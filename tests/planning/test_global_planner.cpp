@@ -75,6 +75,41 @@ void expectCleanWaypoints(const GraphPath& path, const TopologicalGraph& g) {
   }
 }
 
+TEST(GlobalFrontier, AlongTheGraphARegionBehindAWallRanksByTheWayRound) {
+  // The robot at s; region `behind` is 6 m away through a wall but 46 m round by the tunnels;
+  // region `ahead` is 20 m away along the tunnel it is in.
+  TopologicalGraph g;
+  const int s = g.addCoverageNode(V(0, 0, 0), 0);
+  const int a = g.addCoverageNode(V(10, 0, 0), 1);
+  const int b = g.addCoverageNode(V(10, 20, 0), 2);
+  const int c = g.addCoverageNode(V(0, 20, 0), 3);
+  g.addEdge(s, a, 10.0, {V(0, 0, 0), V(10, 0, 0)});
+  g.addEdge(a, b, 20.0, {V(10, 0, 0), V(10, 20, 0)});
+  g.addEdge(b, c, 10.0, {V(10, 20, 0), V(0, 20, 0)});
+  const int behind = g.addFrontierNode(0, V(0, 6, 0), 10.0);
+  g.addEdge(c, behind, 14.0, {V(0, 20, 0), V(0, 6, 0)});
+  const int ahead = g.addFrontierNode(1, V(20, 0, 0), 10.0);
+  g.addEdge(a, ahead, 10.0, {V(10, 0, 0), V(20, 0, 0)});
+
+  // Eq. (2) with the Euclidean distance: 10 / 7 beats 10 / 21.
+  EXPECT_EQ(selectGlobalFrontier(g, V::Zero())->node, behind);
+  // Along the graph: 10 / 55 loses to 10 / 21.
+  const auto choice = selectGlobalFrontierAlongGraph(g, V::Zero(), s, 1.5);
+  ASSERT_TRUE(choice.has_value());
+  EXPECT_EQ(choice->node, ahead);
+  EXPECT_NEAR(choice->score, 10.0 / 21.0, 1e-9);
+}
+
+TEST(GlobalFrontier, AlongTheGraphAnUnlinkedRegionCostsGammaTimesItsDistance) {
+  TopologicalGraph g;
+  const int s = g.addCoverageNode(V(0, 0, 0), 0);
+  const int linked = g.addFrontierNode(0, V(10, 0, 0), 10.0);
+  g.addEdge(s, linked, 12.0, {V(0, 0, 0), V(10, 0, 0)});  // 10 / 13
+  const int unlinked = g.addFrontierNode(1, V(0, 7, 0), 10.0);  // 10 / (γ·7 + 1)
+  EXPECT_EQ(selectGlobalFrontierAlongGraph(g, V::Zero(), s, 1.5)->node, unlinked);  // 10 / 11.5
+  EXPECT_EQ(selectGlobalFrontierAlongGraph(g, V::Zero(), s, 2.0)->node, linked);    // 10 / 15
+}
+
 TEST(PlanThroughUncertainty, ShortcutsThroughUnknownGapInsteadOfBacktracking) {
   UGraph u;
   OccupancyMap map;  // nothing observed: the gap is unknown, traversable at a penalty

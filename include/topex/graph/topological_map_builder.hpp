@@ -50,6 +50,14 @@ class TopologicalMapBuilder {
                          const std::vector<int>& changed_ders, const OccupancyMap& map,
                          TopologicalGraph& graph);
 
+  // An edge between coverage nodes a and b along the track the robot flew from a's region into
+  // b's (track.front() where a became the current node, track.back() where b did), joined to
+  // the node positions at both ends. Overlap edges (Alg. 2, line 16) are only tried when a node
+  // is made and fail where the map was still unknown between the two; the robot's own flight is
+  // proof of a way through. Returns false (and adds nothing) when an end cannot be joined.
+  bool linkAlongTrack(int a, int b, const std::vector<Eigen::Vector3d>& track,
+                      const OccupancyMap& map, TopologicalGraph& graph) const;
+
   const GraphParams& params() const { return params_; }
 
  private:

@@ -43,6 +43,7 @@ struct ExplorerParams {
   // clearance: the check is there to catch what was seen since (a wall across the path), and
   // the map's conservative sphere test would otherwise fail paths the planner just made.
   double path_check_radius = 0.4;
+  double track_spacing = 0.5;  // m, spacing of the flown track kept for edges between nodes
 };
 
 class Explorer final : public ExplorationPlanner {
@@ -65,6 +66,9 @@ class Explorer final : public ExplorationPlanner {
   Eigen::Vector3d viewpointOf(int frontier_node) const;
   bool goalStillValid(const Eigen::Vector3d& p) const;
   bool pathBlocked(const Eigen::Vector3d& p) const;
+  bool flyable(const Path& path, const Eigen::Vector3d& p) const;
+  bool legClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p,
+                bool unknown_is_free) const;
   bool polylineClear(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) const;
   bool segmentClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                     const Eigen::Vector3d& p) const;
@@ -93,6 +97,8 @@ class Explorer final : public ExplorationPlanner {
   bool have_coverage_ = false;
   Eigen::Vector3d last_coverage_position_ = Eigen::Vector3d::Zero();
   int current_node_ = -1;
+  // Where the robot flew since current_node_ became the current node, every track_spacing.
+  std::vector<Eigen::Vector3d> track_;
 
   Eigen::Vector3d heading_ = Eigen::Vector3d::Zero();  // ψ, current exploration direction
   Eigen::Vector3d heading_anchor_ = Eigen::Vector3d::Zero();

@@ -27,6 +27,15 @@ struct GlobalPlannerParams {
 std::optional<FrontierChoice> selectGlobalFrontier(const TopologicalGraph& graph,
                                                    const Eigen::Vector3d& p);
 
+// Eq. (2) with Distance measured along the graph: shortest edge-path cost from start_node (plus
+// the robot's straight distance to it), frontier nodes as leaves; a frontier node the edges do
+// not reach is scored at γ × its Euclidean distance, as Alg. 3 would shortcut to it. In a cave
+// the Euclidean distance ranks a region behind a wall, 50 m round by the tunnels, next to one
+// ahead in the same tunnel, and the robot swings between them.
+std::optional<FrontierChoice> selectGlobalFrontierAlongGraph(const TopologicalGraph& graph,
+                                                             const Eigen::Vector3d& p,
+                                                             int start_node, double gamma);
+
 struct GraphPath {
   std::vector<int> nodes;                  // start … goal
   std::vector<Eigen::Vector3d> waypoints;  // concatenated edge / shortcut paths
