@@ -19,6 +19,7 @@
 #include "topex/sim/cave_generator.hpp"
 #include "topex/sim/lidar_simulator.hpp"
 #include "topex/sim/voxel_world.hpp"
+#include "cave_flight.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -37,36 +38,8 @@ constexpr double kScanSpacing = 0.075;  // m: 0.75 m/s at 10 Hz
 constexpr int kScansPerPlan = 5;        // planning period 0.5 s at 10 Hz
 constexpr int kScans = 267;             // 20 m of flight
 
-struct Pose {
-  Vector3d position;
-  double yaw;
-};
-
-// Poses every `spacing` metres along the first tunnel's axis from the start, yawed along it.
-std::vector<Pose> flownPath(const topex::GeneratedWorld& cave, double spacing, int count) {
-  const std::vector<Vector3d>& line = cave.centerlines.front();
-  std::size_t k = 0;
-  for (std::size_t i = 1; i < line.size(); ++i) {
-    if ((line[i] - cave.start).norm() < (line[k] - cave.start).norm()) k = i;
-  }
-  std::vector<Vector3d> poly = {cave.start};
-  poly.insert(poly.end(), line.begin() + static_cast<std::ptrdiff_t>(k) + 1, line.end());
-  std::vector<Pose> out;
-  double seg_start = 0.0;  // arc length at poly[j]
-  std::size_t j = 0;
-  for (int n = 0; n < count; ++n) {
-    const double s = n * spacing;
-    while (j + 1 < poly.size() && seg_start + (poly[j + 1] - poly[j]).norm() < s) {
-      seg_start += (poly[j + 1] - poly[j]).norm();
-      ++j;
-    }
-    if (j + 1 >= poly.size()) break;
-    const Vector3d d = poly[j + 1] - poly[j];
-    const Vector3d p = poly[j] + (s - seg_start) / d.norm() * d;
-    out.push_back({p, std::atan2(d.y(), d.x())});
-  }
-  return out;
-}
+using Pose = topex::bench::FlightPose;
+using topex::bench::flownPath;
 
 [[noreturn]] void fail(const char* what) {
   std::fprintf(stderr, "bench_core: %s\n", what);

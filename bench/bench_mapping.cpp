@@ -12,6 +12,7 @@
 #include "topex/mapping/occupancy_map.hpp"
 #include "topex/sim/cave_generator.hpp"
 #include "topex/sim/lidar_simulator.hpp"
+#include "cave_flight.hpp"
 
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
@@ -31,36 +32,8 @@ using Eigen::Vector3d;
 constexpr int kScans = 30;           // 2.25 m of flight
 constexpr double kScanSpacing = 0.075;  // m: 0.75 m/s at 10 Hz, the paper's vehicle and sensor
 
-struct Pose {
-  Vector3d position;
-  double yaw;
-};
-
-// Poses every `spacing` metres along the first tunnel's axis from the start, yawed along it.
-std::vector<Pose> flownPath(const topex::GeneratedWorld& cave, double spacing, int count) {
-  const std::vector<Vector3d>& line = cave.centerlines.front();
-  std::size_t k = 0;
-  for (std::size_t i = 1; i < line.size(); ++i) {
-    if ((line[i] - cave.start).norm() < (line[k] - cave.start).norm()) k = i;
-  }
-  std::vector<Vector3d> poly = {cave.start};
-  poly.insert(poly.end(), line.begin() + static_cast<std::ptrdiff_t>(k) + 1, line.end());
-  std::vector<Pose> out;
-  double seg_start = 0.0;  // arc length at poly[j]
-  std::size_t j = 0;
-  for (int n = 0; n < count; ++n) {
-    const double s = n * spacing;
-    while (j + 1 < poly.size() && seg_start + (poly[j + 1] - poly[j]).norm() < s) {
-      seg_start += (poly[j + 1] - poly[j]).norm();
-      ++j;
-    }
-    if (j + 1 >= poly.size()) break;
-    const Vector3d d = poly[j + 1] - poly[j];
-    const Vector3d p = poly[j] + (s - seg_start) / d.norm() * d;
-    out.push_back({p, std::atan2(d.y(), d.x())});
-  }
-  return out;
-}
+using Pose = topex::bench::FlightPose;
+using topex::bench::flownPath;
 
 topex::MapParams mapParams() { return topex::MapParams{}; }  // 0.2 m, ζ_detect = 15 m
 
