@@ -1,4 +1,5 @@
 #include "topex/config/config.hpp"
+#include "topex/config/yaml_section.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -12,86 +13,20 @@ namespace topex {
 
 namespace {
 
-// Reads one YAML mapping into a struct: each field is declared once with its key and check, and
-// any key not declared is an error (a misspelt key must not be silently ignored).
-class Section {
+// The core loader's sections check for unknown keys when they go out of scope, so that each
+// block below reads as the list of its keys.
+class Section : public YamlSection<ConfigError> {
  public:
+  using Base = YamlSection<ConfigError>;
   Section(const YAML::Node& node, std::string path, const std::string& origin)
-      : node_(node), path_(std::move(path)), origin_(origin) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(path_, "must be a mapping");
-  }
-
+      : Base(node, std::move(path), origin) {}
+  explicit Section(Base base) : Base(std::move(base)) {}
+  Section(const Section&) = delete;
+  Section& operator=(const Section&) = delete;
   ~Section() noexcept(false) {
-    if (std::uncaught_exceptions() > 0 || !node_ || node_.IsNull()) return;
-    for (const auto& item : node_) {
-      const std::string key = item.first.as<std::string>();
-      if (!seen_.count(key)) fail(join(key), "unknown key");
-    }
+    if (std::uncaught_exceptions() == 0) finish();
   }
-
-  // A key another loader reads from the same file (the daemon's section).
-  void ignore(const std::string& key) { seen_.insert(key); }
-
-  Section sub(const std::string& key) {
-    seen_.insert(key);
-    return Section(node_ ? node_[key] : YAML::Node(), join(key), origin_);
-  }
-
-  void real(const std::string& key, double& value, double lo, double hi) {
-    seen_.insert(key);
-    if (!node_ || !node_[key]) return;
-    double v = 0.0;
-    try {
-      v = node_[key].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(join(key), "expected a number, got '" + node_[key].as<std::string>("?") + "'");
-    }
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      std::ostringstream why;
-      why << "must be in [" << lo << ", " << hi << "], got " << v;
-      fail(join(key), why.str());
-    }
-    value = v;
-  }
-
-  void integer(const std::string& key, int& value, int lo, int hi) {
-    double v = value;
-    real(key, v, lo, hi);
-    if (v != std::floor(v)) fail(join(key), "must be an integer");
-    value = static_cast<int>(v);
-  }
-
-  void unsigned64(const std::string& key, uint64_t& value) {
-    seen_.insert(key);
-    if (!node_ || !node_[key]) return;
-    try {
-      value = node_[key].as<uint64_t>();
-    } catch (const YAML::Exception&) {
-      fail(join(key), "expected a non-negative integer");
-    }
-  }
-
-  void boolean(const std::string& key, bool& value) {
-    seen_.insert(key);
-    if (!node_ || !node_[key]) return;
-    try {
-      value = node_[key].as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(join(key), "expected true or false");
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw ConfigError(origin_ + ": " + key + ": " + why);
-  }
-
- private:
-  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string& origin_;
-  std::set<std::string> seen_;
+  Section sub(const std::string& key) { return Section(Base::sub(key)); }
 };
 
 constexpr double kBig = 1e6;

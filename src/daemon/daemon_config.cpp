@@ -1,5 +1,6 @@
 #include "topex/daemon/daemon_config.hpp"
 
+#include "topex/config/yaml_section.hpp"
 #include "topex/fc/endpoint.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -13,99 +14,21 @@ namespace topex::daemon {
 
 namespace {
 
-// One YAML mapping read field by field; keys never asked for are errors, as in src/config (a
-// misspelt key must not be silently ignored).
-class Reader {
- public:
-  Reader(const YAML::Node& node, std::string path, const std::string& origin)
-      : node_(node), path_(std::move(path)), origin_(origin) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(path_, "must be a mapping");
+using Reader = YamlSection<DaemonConfigError>;
+
+void readPolicy(Reader& r, const std::string& key, rt::OverflowPolicy& value) {
+  std::string name = policyName(value);
+  r.text(key, name);
+  if (name == "drop_oldest") {
+    value = rt::OverflowPolicy::DropOldest;
+  } else if (name == "keep_latest") {
+    value = rt::OverflowPolicy::KeepLatest;
+  } else if (name == "reject") {
+    value = rt::OverflowPolicy::Reject;
+  } else {
+    r.fail(r.join(key), "expected drop_oldest, keep_latest or reject, got '" + name + "'");
   }
-
-  // Call once every field is read.
-  void finish() const {
-    if (!node_ || node_.IsNull()) return;
-    for (const auto& item : node_) {
-      const std::string key = item.first.as<std::string>();
-      if (!seen_.count(key)) fail(join(key), "unknown key");
-    }
-  }
-
-  Reader sub(const std::string& key) {
-    seen_.insert(key);
-    return Reader(node_ ? node_[key] : YAML::Node(), join(key), origin_);
-  }
-
-  void real(const std::string& key, double& value, double lo, double hi) {
-    seen_.insert(key);
-    if (!node_ || !node_[key]) return;
-    const YAML::Node v = node_[key];
-    double x = 0.0;
-    if (!v.IsScalar()) fail(join(key), "expected a number");
-    try {
-      x = v.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(join(key), "expected a number, got '" + v.as<std::string>() + "'");
-    }
-    if (!std::isfinite(x) || x < lo || x > hi) {
-      std::ostringstream why;
-      why << "must be in [" << lo << ", " << hi << "], got " << x;
-      fail(join(key), why.str());
-    }
-    value = x;
-  }
-
-  void integer(const std::string& key, int& value, int lo, int hi) {
-    double x = value;
-    real(key, x, lo, hi);
-    if (x != std::floor(x)) fail(join(key), "must be an integer, got " + std::to_string(x));
-    value = static_cast<int>(x);
-  }
-
-  void size(const std::string& key, std::size_t& value, std::size_t lo, std::size_t hi) {
-    int x = static_cast<int>(value);
-    integer(key, x, static_cast<int>(lo), static_cast<int>(hi));
-    value = static_cast<std::size_t>(x);
-  }
-
-  void text(const std::string& key, std::string& value) {
-    seen_.insert(key);
-    if (!node_ || !node_[key]) return;
-    const YAML::Node v = node_[key];
-    if (v.IsNull()) {
-      value.clear();
-      return;
-    }
-    if (!v.IsScalar()) fail(join(key), "expected a string");
-    value = v.as<std::string>();
-  }
-
-  void policy(const std::string& key, rt::OverflowPolicy& value) {
-    std::string name = policyName(value);
-    text(key, name);
-    if (name == "drop_oldest") {
-      value = rt::OverflowPolicy::DropOldest;
-    } else if (name == "keep_latest") {
-      value = rt::OverflowPolicy::KeepLatest;
-    } else if (name == "reject") {
-      value = rt::OverflowPolicy::Reject;
-    } else {
-      fail(join(key), "expected drop_oldest, keep_latest or reject, got '" + name + "'");
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw DaemonConfigError(origin_ + ": " + key + ": " + why);
-  }
-
- private:
-  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string& origin_;
-  std::set<std::string> seen_;
-};
+}
 
 void readStage(Reader r, StageSettings& s) {
   r.real("budget_ms", s.budget_ms, 0.01, 60000.0);
@@ -116,7 +39,7 @@ void readStage(Reader r, StageSettings& s) {
 
 void readRing(Reader r, RingSettings& s) {
   r.size("capacity", s.capacity, 1, 1 << 20);
-  r.policy("policy", s.policy);
+  readPolicy(r, "policy", s.policy);
   r.finish();
 }
 
