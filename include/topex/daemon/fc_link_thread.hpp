@@ -9,6 +9,7 @@
 #include "topex/fc/udp_socket.hpp"
 #include "topex_rt/clock.hpp"
 #include "topex_rt/deadline_monitor.hpp"
+#include "topex_rt/overflow_policy.hpp"
 #include "topex_rt/stage_thread.hpp"
 
 #include <spdlog/logger.h>
@@ -57,6 +58,9 @@ class FcLinkThread {
   FcThreadStats stats() const;
   std::optional<rt::StageThreadApplied> applied() const;
   const fc::Ipv4Address& localAddress() const { return socket_.localAddress(); }
+  // The next pose the autopilot reported, oldest first, for one consumer thread (a network
+  // sensor places its scans with them). The edge drops the oldest when nobody takes them.
+  bool takePose(fc::VehiclePose& out) { return poses_.try_pop(out); }
 
  private:
   void run(std::stop_token stop);
@@ -88,6 +92,8 @@ class FcLinkThread {
   std::uint64_t misses_reported_ = 0;
   std::uint64_t rejected_logged_ = 0;
   std::uint64_t truncated_ = 0;
+  std::uint64_t poses_published_ = 0;  // link_.counters().poses when the last pose was published
+  rt::PolicyRing<fc::VehiclePose> poses_{128, rt::OverflowPolicy::DropOldest};
 
   std::atomic<std::uint64_t> datagrams_in_{0};
   std::atomic<std::uint64_t> frames_out_{0};
