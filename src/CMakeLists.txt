@@ -14,7 +14,7 @@ add_subdirectory(mission)
 add_subdirectory(config)
 # The daemon's edges and pipeline: the MAVLink codec, the flight-controller link over UDP, and
 # the threaded pipeline that wires the core in real time.
-foreach(module mavlink sensors fc pipeline daemon)
+foreach(module mavlink sensors fc hil pipeline daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,5 +1,5 @@
 include(GoogleTest)
-foreach(module rt geometry mapping frontier graph planning sim worlds peers oracle mission mavlink sensors fc pipeline daemon app)
+foreach(module rt geometry mapping frontier graph planning sim worlds peers oracle mission mavlink sensors fc hil pipeline daemon app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

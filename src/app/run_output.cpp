@@ -156,8 +156,8 @@ std::string summaryJson(const RunInfo& info, const MissionResult& r) {
   return j.str();
 }
 
-void writeRunFolder(const std::string& dir, const RunInfo& info, const MissionResult& r,
-                    const ExplorationPlanner& planner, const GroundTruth& truth) {
+void writeRunRecord(const std::string& dir, const RunInfo& info, const MissionResult& r,
+                    const GroundTruth& truth) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -189,6 +189,12 @@ void writeRunFolder(const std::string& dir, const RunInfo& info, const MissionRe
   }
 
   writeFootprint(root / "footprint.csv", truth);
+}
+
+void writeRunFolder(const std::string& dir, const RunInfo& info, const MissionResult& r,
+                    const ExplorationPlanner& planner, const GroundTruth& truth) {
+  writeRunRecord(dir, info, r, truth);
+  const std::filesystem::path root(dir);
   if (const TopologicalGraph* graph = planner.graph()) {
     writeGraph(root, *graph);
     writeGraphPly(root / "graph.ply", *graph);
@@ -201,7 +207,7 @@ void writeRunFolder(const std::string& dir, const RunInfo& info, const MissionRe
     writePolyhedraPly(root / "der_polyhedra.ply", ders);
   }
 
-  const fs::path map_path = root / "map.bt";
+  const std::filesystem::path map_path = root / "map.bt";
   if (!planner.map().writeBinary(map_path.string())) {
     throw std::runtime_error(map_path.string() + ": cannot write the occupancy map");
   }

@@ -20,6 +20,12 @@ struct RunInfo {
 // summary.json text with the keys DESIGN.md and the README list, in that order.
 std::string summaryJson(const RunInfo& info, const MissionResult& result);
 
+// Writes what the simulator knows of a run into `dir` (created if missing): summary.json,
+// timeline.csv, trajectory.csv, collisions.csv and footprint.csv. Throws std::runtime_error
+// naming the file that could not be written.
+void writeRunRecord(const std::string& dir, const RunInfo& info, const MissionResult& result,
+                    const GroundTruth& truth);
+
 // Writes every file of the run into `dir` (created if missing). Throws std::runtime_error naming
 // the file that could not be written.
 void writeRunFolder(const std::string& dir, const RunInfo& info, const MissionResult& result,

@@ -3,6 +3,7 @@
 #include "cli_parse.hpp"
 #include "planner_factory.hpp"
 #include "run_output.hpp"
+#include "serve_command.hpp"
 #include "topex/config/config.hpp"
 #include "topex/mission/lockstep_mission.hpp"
 #include "world_catalog.hpp"
@@ -19,7 +20,13 @@ namespace topex {
 
 namespace {
 
-std::string timestampFolder() {
+std::string formatVector(const Eigen::Vector3d& v) {
+  return fmt::format("({:.1f}, {:.1f}, {:.1f})", v.x(), v.y(), v.z());
+}
+
+}  // namespace
+
+std::string defaultRunFolder() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
   localtime_r(&now, &tm);
@@ -27,12 +34,6 @@ std::string timestampFolder() {
   std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
   return std::string("runs/") + buf;
 }
-
-std::string formatVector(const Eigen::Vector3d& v) {
-  return fmt::format("({:.1f}, {:.1f}, {:.1f})", v.x(), v.y(), v.z());
-}
-
-}  // namespace
 
 bool drawPlots(const std::string& script, const std::string& folder) {
   const std::string command = "/usr/bin/python3 '" + toolsDir() + "/" + script + "' '" + folder +
@@ -59,29 +60,32 @@ void addSimCommand(CLI::App& app, SimOptions& o) {
   sim->add_option("--bounds", o.bounds, "World files: crop box XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX");
   sim->add_flag("--quiet", o.quiet, "Print only the summary");
   sim->add_flag("--no-plots", o.no_plots, "Do not draw the plots");
+  sim->add_flag("--serve", o.serve,
+                "Hardware in the loop: play the vehicle in real time for topexd over UDP (VLP-16 "
+                "packets, MAVLink pose and heartbeat; flies the setpoints it receives)");
+  sim->add_option("--mavlink-send", o.mavlink_send, "--serve: HOST:PORT of the daemon's MAVLink link")
+      ->capture_default_str();
+  sim->add_option("--mavlink-bind", o.mavlink_bind, "--serve: local HOST:PORT its setpoints arrive on")
+      ->capture_default_str();
+  sim->add_option("--lidar-send", o.lidar_send, "--serve: HOST:PORT of the daemon's VLP-16 input")
+      ->capture_default_str();
 }
 
-int runSim(const SimOptions& o) {
-  TopexConfig config;
+std::optional<SimSetup> prepareSim(const SimOptions& o, const char* who) {
+  SimSetup setup;
+  TopexConfig& config = setup.config;
   try {
     config = o.config.empty() ? defaultConfig() : loadConfig(o.config);
   } catch (const ConfigError& e) {
-    fmt::print(stderr, "topex sim: {}\n", e.what());
-    return 2;
+    fmt::print(stderr, "{}: {}\n", who, e.what());
+    return std::nullopt;
   }
   if (o.time_limit) {
     if (!std::isfinite(*o.time_limit) || *o.time_limit <= 0.0) {
-      fmt::print(stderr, "topex sim: --time-limit must be a positive number of seconds\n");
-      return 2;
+      fmt::print(stderr, "{}: --time-limit must be a positive number of seconds\n", who);
+      return std::nullopt;
     }
     config.mission.time_limit = *o.time_limit;
-  }
-  const std::vector<std::string> planners = plannerNames();
-  if (std::find(planners.begin(), planners.end(), o.planner) == planners.end()) {
-    std::string list;
-    for (const std::string& p : planners) list += (list.empty() ? "" : ", ") + p;
-    fmt::print(stderr, "topex sim: unknown planner '{}' (available: {})\n", o.planner, list);
-    return 2;
   }
   WorldRequest request;
   request.name = o.world;
@@ -89,39 +93,54 @@ int runSim(const SimOptions& o) {
   if (!o.start.empty()) {
     request.start = parseVector(o.start);
     if (!request.start) {
-      fmt::print(stderr, "topex sim: --start '{}': expected X,Y,Z in metres\n", o.start);
-      return 2;
+      fmt::print(stderr, "{}: --start '{}': expected X,Y,Z in metres\n", who, o.start);
+      return std::nullopt;
     }
   }
   if (!o.up_axis.empty()) {
     if (o.up_axis != "x" && o.up_axis != "y" && o.up_axis != "z") {
-      fmt::print(stderr, "topex sim: --up-axis '{}': expected x, y or z\n", o.up_axis);
-      return 2;
+      fmt::print(stderr, "{}: --up-axis '{}': expected x, y or z\n", who, o.up_axis);
+      return std::nullopt;
     }
     request.up_axis = o.up_axis[0];
   }
   if (!o.bounds.empty()) {
     request.bounds = parseBox(o.bounds);
     if (!request.bounds) {
-      fmt::print(stderr,
-                 "topex sim: --bounds '{}': expected XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX with min < max\n",
-                 o.bounds);
-      return 2;
+      fmt::print(stderr, "{}: --bounds '{}': expected XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX with min < max\n",
+                 who, o.bounds);
+      return std::nullopt;
     }
   }
 
-  GeneratedWorld world;
   try {
-    world = makeWorld(request, config);
+    setup.world = makeWorld(request, config);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "topex sim: {}\n", e.what());
+    fmt::print(stderr, "{}: {}\n", who, e.what());
+    return std::nullopt;
+  }
+  setup.seed = isProcedural(o.world) ? request.seed : 0;
+  return setup;
+}
+
+int runSim(const SimOptions& o) {
+  if (o.serve) return runServe(o);
+  const std::vector<std::string> planners = plannerNames();
+  if (std::find(planners.begin(), planners.end(), o.planner) == planners.end()) {
+    std::string list;
+    for (const std::string& p : planners) list += (list.empty() ? "" : ", ") + p;
+    fmt::print(stderr, "topex sim: unknown planner '{}' (available: {})\n", o.planner, list);
     return 2;
   }
-  const std::string out = o.out.empty() ? timestampFolder() : o.out;
+  std::optional<SimSetup> setup = prepareSim(o, "topex sim");
+  if (!setup) return 2;
+  const TopexConfig& config = setup->config;
+  const GeneratedWorld& world = setup->world;
+  const std::string out = o.out.empty() ? defaultRunFolder() : o.out;
   std::unique_ptr<ExplorationPlanner> planner = makePlanner(o.planner, config, world);
   LockstepMission mission(world.world, world.start, world.start_yaw, config.lidar, config.vehicle,
                           config.truth, config.mission);
-  const uint64_t seed = isProcedural(o.world) ? request.seed : 0;
+  const uint64_t seed = setup->seed;
   if (!o.quiet) {
     fmt::print("topex sim: world {}{}, planner {}, reachable volume {:.0f} m³, start {}\n", o.world,
                isProcedural(o.world) ? fmt::format(" (seed {})", seed) : "", planner->name(),

@@ -2,6 +2,7 @@
 
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/fc_link_thread.hpp"
+#include "topex/daemon/network_sensor.hpp"
 #include "topex/daemon/serial_pipeline.hpp"
 #include "topex/daemon/sim_sensor.hpp"
 #include "topex/daemon/staged_pipeline.hpp"
@@ -86,6 +87,7 @@ std::optional<Loaded> load(const DaemonOptions& o) {
     if (o.fc_bind) l.daemon.fc.bind = *o.fc_bind;
     if (o.duration_s) l.daemon.duration_s = *o.duration_s;
     if (o.stats) l.daemon.stats_path = *o.stats;
+    if (o.sensor_bind) l.daemon.sensor_input.bind = *o.sensor_bind;
     validate(l.daemon, o.config.empty() ? "command line" : origin + " with the command line");
     return l;
   } catch (const std::exception& e) {
@@ -114,18 +116,25 @@ rt::DeadlineMonitorConfig monitorConfig(const DaemonConfig& c) {
   return m;
 }
 
+// The sensor's part of the progress line: ground truth for the simulator, traffic otherwise.
+std::string sensorProgress(const SimSensor* sim, const NetworkSensor* net) {
+  if (sim != nullptr) return fmt::format("coverage {:.1f} %", 100.0 * sim->stats().coverage);
+  const NetworkSensorStats n = net->stats();
+  return fmt::format("sensor datagrams {} rejected {} scans {} poses {}", n.datagrams, n.rejected,
+                     n.scans, n.poses);
+}
+
 void logProgress(spdlog::logger& log, const rt::DeadlineMonitor& monitor,
-                 const Pipeline& pipeline, const SimSensor& sim, const FcLinkThread& link) {
+                 const Pipeline& pipeline, const std::string& sensor, const FcLinkThread& link) {
   const rt::MonitorReport m = monitor.snapshot();
   const PipelineStats p = pipeline.stats();
-  const SimStats s = sim.stats();
   const FcThreadStats f = link.stats();
   std::uint64_t drops = 0;
   for (const RingStats& r : p.rings) drops += r.drops;
   log.info("{}: scans {} planned {} shed {} dropped {}; end-to-end p50 {:.1f} ms p99 {:.1f} ms, "
-           "{} misses; graph {} nodes; coverage {:.1f} %; setpoints {} datagrams in {} rejected {}",
+           "{} misses; graph {} nodes; {}; setpoints {} datagrams in {} rejected {}",
            p.status, p.scans_in, p.scans_planned, p.shed, drops, m.end_to_end.latency.p50_ms,
-           m.end_to_end.latency.p99_ms, m.end_to_end.misses, p.graph_nodes, 100.0 * s.coverage,
+           m.end_to_end.latency.p99_ms, m.end_to_end.misses, p.graph_nodes, sensor,
            f.setpoints_out, f.datagrams_in, f.rejected);
 }
 
@@ -137,15 +146,18 @@ int runDaemon(const DaemonOptions& options) {
   const TopexConfig& core = loaded->core;
   const DaemonConfig& config = loaded->daemon;
 
+  const bool simulated = config.sensor == "sim";
   GeneratedWorld world;
-  try {
-    WorldRequest request;
-    request.name = config.world;
-    request.seed = core.cave.seed;
-    world = makeWorld(request, core);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "topexd: world '{}': {}\n", config.world, e.what());
-    return 2;
+  if (simulated) {
+    try {
+      WorldRequest request;
+      request.name = config.world;
+      request.seed = core.cave.seed;
+      world = makeWorld(request, core);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "topexd: world '{}': {}\n", config.world, e.what());
+      return 2;
+    }
   }
 
   SignalGate signals;  // before the first thread, the logger's included
@@ -173,16 +185,37 @@ int runDaemon(const DaemonOptions& options) {
                config.fc.send, e.what());
     return 2;
   }
-  SimSensor sim(std::move(world), core, config.sensor_stage, clock, monitor, pipeline, t0);
+  std::unique_ptr<SimSensor> sim;
+  std::unique_ptr<NetworkSensor> net;
+  std::string sensor_text;
+  if (simulated) {
+    sim = std::make_unique<SimSensor>(std::move(world), core, config.sensor_stage, clock, monitor,
+                                      pipeline, t0);
+    sensor_text = fmt::format("sim, world '{}' ({:.0f} m³ reachable)", config.world,
+                              sim->stats().reachable_m3);
+  } else {
+    try {
+      // VLP-16 rotations are placed with the autopilot's poses; registered scans carry their
+      // origin and take only the heading from them.
+      PoseFeed poses = [&l = *link](fc::VehiclePose& p) { return l.takePose(p); };
+      net = std::make_unique<NetworkSensor>(config, clock, monitor, pipeline, std::move(poses),
+                                            log.logger, t0);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "topexd: sensor {} (bind {}): {}\n", config.sensor, sensorBind(config),
+                 e.what());
+      return 2;
+    }
+    sensor_text = fmt::format("{} on {}", config.sensor, net->localAddress().toString());
+  }
 
   link->start();
   pipeline.start();
-  sim.start();
+  if (sim) sim->start();
+  if (net) net->start();
   const rt::TimePoint started = clock.now();
-  log.logger->info("started: sensor {} world '{}' ({:.0f} m³ reachable), pipeline {}, fc link "
-                   "{} -> {}, end-to-end budget {} ms{}",
-                   config.sensor, config.world, sim.stats().reachable_m3, config.pipeline,
-                   link->localAddress().toString(), config.fc.send, config.end_to_end_budget_ms,
+  log.logger->info("started: sensor {}, pipeline {}, fc link {} -> {}, end-to-end budget {} ms{}",
+                   sensor_text, config.pipeline, link->localAddress().toString(), config.fc.send,
+                   config.end_to_end_budget_ms,
                    config.duration_s > 0 ? fmt::format(", for {} s", config.duration_s) : "");
 
   const rt::Duration report_period = fromMs(config.report_period_s * 1000.0);
@@ -198,12 +231,13 @@ int runDaemon(const DaemonOptions& options) {
     monitor.report(now);
     if (now >= next_progress) {
       next_progress = now + report_period;
-      logProgress(*log.logger, monitor, pipeline, sim, *link);
+      logProgress(*log.logger, monitor, pipeline, sensorProgress(sim.get(), net.get()), *link);
     }
   }
   const rt::TimePoint stop_begin = clock.now();
   log.logger->info("stopping ({})", signal != 0 ? strsignal(signal) : "duration reached");
-  sim.stop();
+  if (sim) sim->stop();
+  if (net) net->stop();
   pipeline.stop();
   link->stop();
   const rt::TimePoint stop_end = clock.now();
@@ -212,8 +246,14 @@ int runDaemon(const DaemonOptions& options) {
   in.monitor = monitor.snapshot();
   in.pipeline = pipeline.stats();
   in.fc = link->stats();
-  in.sim = sim.stats();
-  if (auto a = sim.applied()) in.threads.push_back(*a);
+  if (sim) {
+    in.sim = sim->stats();
+    if (auto a = sim->applied()) in.threads.push_back(*a);
+  }
+  if (net) {
+    in.sensor_input = net->stats();
+    if (auto a = net->applied()) in.threads.push_back(*a);
+  }
   for (const auto& t : in.pipeline.threads) in.threads.push_back(t);
   if (auto a = link->applied()) in.threads.push_back(*a);
   in.run_s = duration<double>(stop_begin - started).count();
@@ -222,11 +262,11 @@ int runDaemon(const DaemonOptions& options) {
   in.sensor = config.sensor;
   const nlohmann::json stats = makeStats(in);
   log.logger->info("stopped in {:.0f} ms: end-to-end p50 {:.1f} ms p99 {:.1f} ms, {} deadline "
-                   "misses, {} drops, {} shed, coverage {:.1f} %",
+                   "misses, {} drops, {} shed, {}",
                    in.stop_ms, in.monitor.end_to_end.latency.p50_ms,
                    in.monitor.end_to_end.latency.p99_ms, stats["deadline_misses_total"].get<std::uint64_t>(),
                    stats["drops_total"].get<std::uint64_t>(), stats["shed_total"].get<std::uint64_t>(),
-                   100.0 * in.sim->coverage);
+                   sensorProgress(sim.get(), net.get()));
   if (!config.stats_path.empty()) {
     try {
       writeStats(stats, config.stats_path);

@@ -60,6 +60,25 @@ void readFc(Reader r, FcSettings& f) {
   r.finish();
 }
 
+void readSensorInput(Reader r, SensorInputSettings& s) {
+  r.text("bind", s.bind);
+  r.real("max_range_m", s.max_range_m, 1.0, 300.0);
+  r.real("min_range_m", s.min_range_m, 0.0, 10.0);
+  r.integer("point_stride", s.point_stride, 1, 64);
+  r.real("mount_x", s.mount_x, -10.0, 10.0);
+  r.real("mount_y", s.mount_y, -10.0, 10.0);
+  r.real("mount_z", s.mount_z, -10.0, 10.0);
+  r.real("mount_roll_deg", s.mount_roll_deg, -180.0, 180.0);
+  r.real("mount_pitch_deg", s.mount_pitch_deg, -180.0, 180.0);
+  r.real("mount_yaw_deg", s.mount_yaw_deg, -180.0, 180.0);
+  r.real("pose_wait_s", s.pose_wait_s, 0.0, 5.0);
+  r.real("max_pose_gap_s", s.max_pose_gap_s, 0.005, 5.0);
+  r.real("scan_timeout_s", s.scan_timeout_s, 0.01, 60.0);
+  r.real("poll_interval_ms", s.poll_interval_ms, 0.1, 100.0);
+  r.real("log_period_s", s.log_period_s, 0.1, 3600.0);
+  r.finish();
+}
+
 void readDaemon(Reader r, DaemonConfig& c) {
   r.text("sensor", c.sensor);
   r.text("pipeline", c.pipeline);
@@ -67,6 +86,7 @@ void readDaemon(Reader r, DaemonConfig& c) {
   r.real("duration", c.duration_s, 0.0, 1e9);
   r.text("stats", c.stats_path);
   readFc(r.sub("fc"), c.fc);
+  readSensorInput(r.sub("sensor_input"), c.sensor_input);
   {
     Reader s = r.sub("stages");
     readStage(s.sub("sensor"), c.sensor_stage);
@@ -111,6 +131,11 @@ DaemonConfig fromRoot(const YAML::Node& root, const std::string& origin) {
 
 }  // namespace
 
+std::string sensorBind(const DaemonConfig& c) {
+  if (!c.sensor_input.bind.empty()) return c.sensor_input.bind;
+  return c.sensor == "scan" ? "127.0.0.1:2369" : "127.0.0.1:2368";
+}
+
 const char* policyName(rt::OverflowPolicy policy) noexcept {
   switch (policy) {
     case rt::OverflowPolicy::DropOldest: return "drop_oldest";
@@ -124,7 +149,19 @@ void validate(const DaemonConfig& c, const std::string& origin) {
   auto fail = [&](const std::string& key, const std::string& why) {
     throw DaemonConfigError(origin + ": " + key + ": " + why);
   };
-  if (c.sensor != "sim") fail("daemon.sensor", "unknown sensor source '" + c.sensor + "' (available: sim)");
+  if (c.sensor != "sim" && c.sensor != "vlp16" && c.sensor != "scan") {
+    fail("daemon.sensor", "unknown sensor source '" + c.sensor + "' (available: sim, vlp16, scan)");
+  }
+  if (c.sensor != "sim") {
+    try {
+      fc::parseEndpoint(sensorBind(c), /*allow_port_zero=*/true);
+    } catch (const fc::EndpointError& e) {
+      fail("daemon.sensor_input.bind", e.what());
+    }
+    if (c.sensor_input.min_range_m >= c.sensor_input.max_range_m) {
+      fail("daemon.sensor_input.min_range_m", "must be less than max_range_m");
+    }
+  }
   if (c.world.empty()) fail("daemon.world", "must name a world");
   if (c.pipeline != "staged" && c.pipeline != "serial") {
     fail("daemon.pipeline", "unknown pipeline '" + c.pipeline + "' (available: staged, serial)");

@@ -12,7 +12,13 @@ int main(int argc, char** argv) {
       "Stops cleanly on SIGINT/SIGTERM or after --duration and writes --stats."};
   app.add_option("--config", o.config, "YAML config file (core keys and a daemon: section)")
       ->check(CLI::ExistingFile);
-  app.add_option("--sensor", o.sensor, "Sensor source: sim (the built-in simulator, in real time)");
+  app.add_option("--sensor", o.sensor,
+                 "Sensor source: sim (the built-in simulator, in real time), vlp16 (VLP-16 data "
+                 "packets over UDP, placed with the autopilot's pose) or scan (registered scans "
+                 "over UDP, docs/scan-protocol.md)");
+  app.add_option("--sensor-bind", o.sensor_bind,
+                 "vlp16/scan: local HOST:PORT the sensor's datagrams arrive on (default "
+                 "127.0.0.1:2368 for vlp16, 127.0.0.1:2369 for scan)");
   app.add_option("--pipeline", o.pipeline,
                  "staged (a thread per stage, the default) or serial (one planning thread)");
   app.add_option("--world", o.world, "sim: world name (cave, mine, tunnel, a config/worlds name) or a world file");

@@ -34,10 +34,8 @@ SerialPipeline::SerialPipeline(const ExplorerParams& explorer, const DaemonConfi
       t0_(t0),
       shed_age_(fromMs(config.shed_age_ms)),
       explorer_(explorer),
-      scans_(config.scans.capacity, config.scans.policy) {
-  for (auto& ring : plans_) {
-    ring = std::make_unique<rt::PolicyRing<PlanMessage>>(config.plans.capacity, config.plans.policy);
-  }
+      scans_(config.scans.capacity, config.scans.policy),
+      plans_(config) {
 }
 
 SerialPipeline::~SerialPipeline() { stop(); }
@@ -65,7 +63,7 @@ bool SerialPipeline::pushScan(ScanMessage&& message) {
 }
 
 bool SerialPipeline::latestPlan(PlanReader reader, PlanMessage& out) {
-  return plans_[static_cast<std::size_t>(reader)]->try_pop(out);
+  return plans_.latest(reader, out);
 }
 
 bool SerialPipeline::step() {
@@ -88,8 +86,7 @@ bool SerialPipeline::step() {
 void SerialPipeline::publish(const PlanOutput& plan, const ScanMessage& scan) {
   if (plan.path_changed) ++path_version_;
   PlanMessage message{plan, scan.pose, scan.stamp, scan.seq, path_version_};
-  for (std::size_t i = 0; i + 1 < plans_.size(); ++i) plans_[i]->push(message);
-  plans_.back()->push(std::move(message));
+  plans_.push(std::move(message));
   plans_out_.fetch_add(1, std::memory_order_relaxed);
 
   last_mode_ = plan.mode;
@@ -112,11 +109,7 @@ PipelineStats SerialPipeline::stats() const {
   s.plans_out = plans_out_.load(std::memory_order_relaxed);
   s.rings.push_back({"scans", scans_.pushed(), scans_.dropped(), scans_.capacity(),
                      policyName(scans_.policy())});
-  const char* names[kPlanReaders] = {"plans_fc", "plans_sim"};
-  for (std::size_t i = 0; i < plans_.size(); ++i) {
-    s.rings.push_back({names[i], plans_[i]->pushed(), plans_[i]->dropped(), plans_[i]->capacity(),
-                       policyName(plans_[i]->policy())});
-  }
+  plans_.appendStats(s.rings);
   if (thread_) s.threads.push_back(thread_->applied());
   s.status = statusName(static_cast<PlannerStatus>(status_.load(std::memory_order_relaxed)));
   if (has_goal_.load(std::memory_order_acquire)) {

@@ -53,14 +53,12 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       graphs_(2, rt::OverflowPolicy::KeepLatest),
       poses_(2, rt::OverflowPolicy::KeepLatest),
       edits_(kEditRing, rt::OverflowPolicy::Reject),
+      plans_(config),
       map_(explorer.map),
       sampler_(explorer.coverage, explorer.coverage_spacing, config.degrade_rays),
       ders_(explorer.frontier, explorer.der),
       graph_(explorer.graph, explorer.track_spacing),
       planner_(explorer) {
-  for (auto& ring : plans_) {
-    ring = std::make_unique<rt::PolicyRing<PlanMessage>>(config.plans.capacity, config.plans.policy);
-  }
 }
 
 StagedPipeline::~StagedPipeline() { stop(); }
@@ -99,7 +97,7 @@ bool StagedPipeline::pushScan(ScanMessage&& message) {
 }
 
 bool StagedPipeline::latestPlan(PlanReader reader, PlanMessage& out) {
-  return plans_[static_cast<std::size_t>(reader)]->try_pop(out);
+  return plans_.latest(reader, out);
 }
 
 double StagedPipeline::seconds(rt::TimePoint t) const {
@@ -308,8 +306,7 @@ void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64
   last_mode_ = plan.mode;
 
   PlanMessage message{std::move(plan), pose, origin, seq, path_version_};
-  for (std::size_t i = 0; i + 1 < plans_.size(); ++i) plans_[i]->push(message);
-  plans_.back()->push(std::move(message));
+  plans_.push(std::move(message));
   plans_out_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -332,8 +329,7 @@ PipelineStats StagedPipeline::stats() const {
   ring("graphs", graphs_);
   ring("poses", poses_);
   ring("edits", edits_);
-  ring("plans_fc", *plans_[0]);
-  ring("plans_sim", *plans_[1]);
+  plans_.appendStats(s.rings);
   for (const auto& thread : threads_) {
     if (thread) s.threads.push_back(thread->applied());
   }

@@ -110,6 +110,44 @@ nlohmann::json makeStats(const StatsInputs& in) {
   }
   j["exploration"] = ex;
 
+  if (in.sensor_input) {
+    const NetworkSensorStats& n = *in.sensor_input;
+    nlohmann::json sj = {{"kind", n.kind},           {"bind", n.bind},
+                         {"datagrams", n.datagrams}, {"rejected", n.rejected},
+                         {"recv_errors", n.recv_errors}, {"scans", n.scans},
+                         {"scans_refused", n.scans_refused}, {"scans_empty", n.scans_empty},
+                         {"poses", n.poses},         {"poses_early", n.poses_early},
+                         {"points_near", n.points_near}};
+    nlohmann::json reasons = nlohmann::json::object();
+    for (const auto& [name, count] : n.reject_reasons) reasons[name] = count;
+    sj["reject_reasons"] = reasons;
+    if (n.assembler) {
+      const sensors::Vlp16AssemblerStats& a = *n.assembler;
+      sj["vlp16"] = {{"packets", a.packets},
+                     {"rotations", a.scans},
+                     {"rotations_partial", a.rotations_partial},
+                     {"rotations_broken", a.rotations_broken},
+                     {"rotations_without_pose", a.rotations_without_pose},
+                     {"rotations_unclaimed", a.rotations_unclaimed},
+                     {"points_outside_pose_history", a.points_outside_pose_history},
+                     {"points_over_capacity", a.points_over_capacity},
+                     {"time_resets", a.time_resets},
+                     {"hour_wraps", a.hour_wraps},
+                     {"packet_gaps", a.packet_gaps},
+                     {"poses_rejected", a.poses_rejected}};
+      sj["clock_offset_s"] = n.clock_offset_s ? nlohmann::json(*n.clock_offset_s) : nlohmann::json(nullptr);
+    }
+    if (n.reassembler) {
+      const sensors::ScanReassemblerStats& r = *n.reassembler;
+      sj["scan"] = {{"chunks_accepted", r.chunks_accepted}, {"scans_completed", r.scans_completed},
+                    {"scans_lost", r.scans_lost},           {"scans_timed_out", r.scans_timed_out},
+                    {"scans_evicted", r.scans_evicted},     {"scans_too_large", r.scans_too_large},
+                    {"points_non_finite", r.points_non_finite},
+                    {"sender_restarts", r.sender_restarts}};
+    }
+    j["sensor_input"] = sj;
+  }
+
   nlohmann::json threads = nlohmann::json::object();
   for (const rt::StageThreadApplied& t : in.threads) {
     threads[t.name] = {{"pinned", t.pinned()},  {"core", t.core},

@@ -24,3 +24,9 @@ add_dependencies(test_daemon_node_peer topexd)
 topex_add_test(test_daemon_graph_replica SOURCES test_graph_replica.cpp DEPS topex_daemon)
 # The staged pipeline in-process; real threads, timing-insensitive checks.
 topex_add_test(test_daemon_staged_pipeline SOURCES test_staged_pipeline.cpp DEPS topex_daemon)
+
+# Hardware in the loop: the built topex sim --serve plays the drone for the built topexd.
+topex_add_test(test_daemon_hil SERIAL SOURCES test_daemon_hil.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_hil PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
+  TOPEX_BINARY="$<TARGET_FILE:topex>")
+add_dependencies(test_daemon_hil topexd topex)

@@ -12,6 +12,7 @@ namespace topex::daemon {
 struct DaemonOptions {
   std::string config;  // YAML file; empty = built-in defaults
   std::optional<std::string> sensor;
+  std::optional<std::string> sensor_bind;
   std::optional<std::string> pipeline;  // staged | serial
   std::optional<std::string> world;
   std::optional<std::string> fc_send;

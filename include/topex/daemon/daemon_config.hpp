@@ -43,12 +43,32 @@ struct FcSettings {
   double log_period_s = 5.0;             // at most one bad-input log line per period
 };
 
+// A network sensor: where its datagrams arrive and how they become scans (docs/scan-protocol.md
+// for `scan`; the VLP-16 user manual's data packets for `vlp16`).
+struct SensorInputSettings {
+  std::string bind;              // local HOST:PORT; empty: 127.0.0.1:2368 (vlp16), :2369 (scan)
+  double max_range_m = 100.0;    // vlp16: returns farther than this are dropped (rated range)
+  double min_range_m = 0.5;      // returns nearer than this are the airframe, dropped
+  int point_stride = 1;          // keep every n-th return of a scan (a 0.2° rotation: 28,800)
+  // Mounting of the sensor on the vehicle (sensor frame -> body frame FLU): m and degrees.
+  double mount_x = 0.0, mount_y = 0.0, mount_z = 0.0;
+  double mount_roll_deg = 0.0, mount_pitch_deg = 0.0, mount_yaw_deg = 0.0;
+  double pose_wait_s = 0.1;      // vlp16: s a finished rotation waits for a pose past its end
+  double max_pose_gap_s = 0.1;   // vlp16: no interpolation across a longer gap in the FC poses
+  double scan_timeout_s = 0.5;   // scan: s from a scan's first chunk to its last
+  double poll_interval_ms = 5.0; // longest sleep of the sensor thread between polls
+  double log_period_s = 5.0;     // at most one bad-input log line per period
+};
+
 struct DaemonConfig {
-  std::string sensor = "sim";  // sensor source; v1 has the built-in simulator only
+  // sim: the built-in simulator in real time; vlp16: VLP-16 data packets over UDP, placed with
+  // the autopilot's pose; scan: registered world-frame scans over UDP.
+  std::string sensor = "sim";
   std::string world = "cave";  // sim: world name or file, as `topex sim --world`
   double duration_s = 0.0;     // s of running before a clean stop; 0 = until SIGINT/SIGTERM
   std::string stats_path;      // stats JSON written at stop; empty = none
   FcSettings fc;
+  SensorInputSettings sensor_input;
   // "staged": a thread per stage of the method (DESIGN.md); "serial": one planning thread
   // running the whole Explorer per scan, the latency benchmark's baseline.
   std::string pipeline = "staged";
@@ -93,6 +113,9 @@ DaemonFiles loadDaemonFiles(const std::string& path);
 // Range checks that also apply to values set from the command line; throws DaemonConfigError
 // naming the key (origin prefixes it).
 void validate(const DaemonConfig& config, const std::string& origin);
+
+// The sensor's bind address with the default port of its kind filled in.
+std::string sensorBind(const DaemonConfig& config);
 
 // "drop_oldest", "keep_latest", "reject".
 const char* policyName(rt::OverflowPolicy policy) noexcept;

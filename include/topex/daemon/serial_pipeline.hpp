@@ -5,6 +5,7 @@
 
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/pipeline.hpp"
+#include "topex/daemon/plan_edges.hpp"
 #include "topex/planning/explorer.hpp"
 #include "topex_rt/clock.hpp"
 #include "topex_rt/deadline_monitor.hpp"
@@ -51,7 +52,7 @@ class SerialPipeline final : public Pipeline {
 
   Explorer explorer_;
   rt::PolicyRing<ScanMessage> scans_;
-  std::array<std::unique_ptr<rt::PolicyRing<PlanMessage>>, kPlanReaders> plans_;
+  PlanEdges plans_;
   rt::Doorbell bell_;
 
   // Planning thread only.

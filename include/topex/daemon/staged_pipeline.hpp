@@ -7,6 +7,7 @@
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/graph_replica.hpp"
 #include "topex/daemon/pipeline.hpp"
+#include "topex/daemon/plan_edges.hpp"
 #include "topex/planning/coverage_sampler.hpp"
 #include "topex/planning/der_tracker.hpp"
 #include "topex/planning/explorer_params.hpp"
@@ -109,7 +110,7 @@ class StagedPipeline final : public Pipeline {
   rt::PolicyRing<GraphMessage> graphs_;      // graph → planning
   rt::PolicyRing<PoseMessage> poses_;        // ingest → planning
   rt::PolicyRing<GraphEdit> edits_;          // planning → graph (the planner's edits)
-  std::array<std::unique_ptr<rt::PolicyRing<PlanMessage>>, kPlanReaders> plans_;
+  PlanEdges plans_;
   rt::Doorbell ingest_bell_, polyhedron_bell_, der_bell_, graph_bell_, planning_bell_;
 
   // Ingest stage only.

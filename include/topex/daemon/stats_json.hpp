@@ -3,6 +3,7 @@
 // exploration state and what each thread was granted, as one JSON object.
 
 #include "topex/daemon/fc_link_thread.hpp"
+#include "topex/daemon/network_sensor.hpp"
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/sim_sensor.hpp"
 #include "topex_rt/deadline_monitor.hpp"
@@ -21,6 +22,7 @@ struct StatsInputs {
   PipelineStats pipeline;
   FcThreadStats fc;
   std::optional<SimStats> sim;
+  std::optional<NetworkSensorStats> sensor_input;  // vlp16 / scan
   std::vector<rt::StageThreadApplied> threads;
   double run_s = 0.0;   // from the threads' start to the stop request
   double stop_ms = 0.0; // from the stop request until every thread was joined

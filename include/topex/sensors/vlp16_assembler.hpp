@@ -75,6 +75,9 @@ class Vlp16Assembler {
   // Body pose interpolated at `stamp_s` (pose clock), if the history brackets it.
   std::optional<PoseSample> poseAt(double stamp_s) const noexcept;
 
+  // Sensor clock (s) of the last firing received: where the sensor's time stands now.
+  double sensorTime() const noexcept { return sensor_now_s_; }
+
   const Vlp16AssemblerStats& stats() const noexcept { return stats_; }
   const Vlp16AssemblerParams& params() const noexcept { return params_; }
 

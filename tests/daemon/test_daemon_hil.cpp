@@ -1,0 +1,109 @@
+// Hardware in the loop on loopback: `topex sim --serve` plays the drone (VLP-16 packets, MAVLink
+// heartbeat and ODOMETRY, flying the setpoints it receives) and topexd flies it with
+// `--sensor vlp16`. Both are the built binaries, as a user runs them; the run must explore.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "subprocess.hpp"
+
+namespace topex::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Subprocess;
+
+std::string tempPath(const std::string& name) {
+  return (fs::temp_directory_path() / ("topex-hil-" + std::to_string(getpid()) + "-" + name)).string();
+}
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+}
+
+// (t, explored_m3) of timeline.csv.
+std::vector<std::pair<double, double>> readTimeline(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::pair<double, double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string t, explored;
+    std::getline(s, t, ',');
+    std::getline(s, explored, ',');
+    rows.emplace_back(std::stod(t), std::stod(explored));
+  }
+  return rows;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(DaemonHil, SimulatorServesTheDaemonOverUdpAndTheVehicleExplores) {
+  // Ports of this process alone, so parallel test runs do not cross.
+  const int base = 20000 + static_cast<int>(getpid() % 20000) * 2 % 40000;
+  const std::string fc = "127.0.0.1:" + std::to_string(base);         // topexd's link
+  const std::string sim = "127.0.0.1:" + std::to_string(base + 1);    // the autopilot's
+  const std::string lidar = "127.0.0.1:" + std::to_string(base + 2);  // topexd's VLP-16 input
+  const std::string stats = tempPath("stats.json");
+  const std::string run = tempPath("run");
+  fs::remove_all(run);
+
+  Subprocess planner({TOPEX_DAEMON_BINARY, "--sensor", "vlp16", "--sensor-bind", lidar, "--fc-bind",
+                     fc, "--fc-send", sim, "--duration", "34", "--stats", stats},
+                    tempPath("topexd.log"));
+  Subprocess drone({TOPEX_BINARY, "sim", "--serve", "--world", "cave", "--time-limit", "30",
+                    "--mavlink-send", fc, "--mavlink-bind", sim, "--lidar-send", lidar, "--out", run,
+                    "--no-plots"},
+                   tempPath("serve.log"));
+  std::string drone_out;
+  while (auto line = drone.readLine(std::chrono::seconds(60))) drone_out += *line + "\n";
+  ASSERT_EQ(drone.wait(std::chrono::seconds(10)), 0) << drone_out << readFile(tempPath("serve.log"));
+  ASSERT_EQ(planner.wait(std::chrono::seconds(15)), 0) << readFile(tempPath("topexd.log"));
+
+  // The simulator's side: the vehicle flew the daemon's setpoints and saw more of the cave.
+  const nlohmann::json summary = readJson(run + "/summary.json");
+  ASSERT_FALSE(summary.is_discarded());
+  EXPECT_GT(summary["distance_m"].get<double>(), 5.0) << drone_out;
+  EXPECT_EQ(summary["collisions"].get<int>(), 0) << drone_out;
+  const auto timeline = readTimeline(run + "/timeline.csv");
+  ASSERT_GE(timeline.size(), 25u);
+  // The first scans see everything around the start; what comes after is the planner's doing.
+  const double early = timeline[3].second;
+  const double late = timeline.back().second;
+  EXPECT_GT(late, early * 1.3) << "explored " << early << " m³ at 3 s, " << late << " m³ at the end\n"
+                               << drone_out;
+
+  // The daemon's side: rotations assembled from the packets, placed with the poses, planned on.
+  const nlohmann::json s = readJson(stats);
+  ASSERT_FALSE(s.is_discarded());
+  const nlohmann::json& in = s["sensor_input"];
+  EXPECT_EQ(in["kind"], "vlp16");
+  EXPECT_EQ(in["rejected"].get<std::uint64_t>(), 0u);
+  EXPECT_GT(in["scans"].get<std::uint64_t>(), 200u) << in.dump(2);  // 10 Hz for 30 s
+  EXPECT_GT(in["poses"].get<std::uint64_t>(), 1000u) << in.dump(2);  // 50 Hz ODOMETRY
+  EXPECT_LT(in["vlp16"]["rotations_without_pose"].get<std::uint64_t>(), 5u) << in.dump(2);
+  EXPECT_GT(s["exploration"]["scans_planned"].get<std::uint64_t>(), 50u);
+  EXPECT_GT(s["exploration"]["graph"]["nodes"].get<int>(), 2);
+  EXPECT_GT(s["fc"]["setpoints_out"].get<std::uint64_t>(), 100u) << s["fc"].dump(2);
+  fs::remove_all(run);
+}
+
+}  // namespace
+}  // namespace topex::daemon

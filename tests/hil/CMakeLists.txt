@@ -1,0 +1,1 @@
+topex_add_test(test_hil_vlp16_emulator SOURCES test_vlp16_emulator.cpp DEPS topex_hil)
