@@ -30,3 +30,5 @@ topex_add_test(test_daemon_hil SERIAL SOURCES test_daemon_hil.cpp DEPS nlohmann_
 target_compile_definitions(test_daemon_hil PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
   TOPEX_BINARY="$<TARGET_FILE:topex>")
 add_dependencies(test_daemon_hil topexd topex)
+# The network sensor thread on loopback, fed by the protocol encoders and the VLP-16 emulator.
+topex_add_test(test_daemon_network_sensor SOURCES test_network_sensor.cpp DEPS topex_daemon topex_hil)
