@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 namespace topex {
@@ -123,6 +124,9 @@ int runServe(const SimOptions& o) {
   bool following = false;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   bool in_collision = false;
+  // What the daemon commanded, as the autopilot took it: the record a replay is compared with.
+  std::vector<std::pair<double, hil::PositionTarget>> setpoints;
+  std::uint64_t setpoints_seen = 0;
   std::string reason = "time limit";
   const Clock::time_point begin = Clock::now();
   long step = 0;
@@ -154,6 +158,10 @@ int runServe(const SimOptions& o) {
     }
 
     // Offboard position control: fly to the newest setpoint; hold when they stop coming.
+    if (autopilot.counters().setpoints != setpoints_seen) {
+      setpoints_seen = autopilot.counters().setpoints;
+      if (const auto goal = autopilot.target(t)) setpoints.emplace_back(t, *goal);
+    }
     if (const auto goal = autopilot.target(t)) {
       if (!following || (goal->position - target).norm() > kRetargetDistance) {
         following = true;
@@ -206,6 +214,13 @@ int runServe(const SimOptions& o) {
   const RunInfo info{o.world, "topexd (hardware in the loop)", setup->seed};
   try {
     writeRunRecord(out, info, result, truth);
+    std::ofstream csv(std::filesystem::path(out) / "setpoints.csv");
+    csv << "t,x,y,z,yaw\n";
+    for (const auto& [t, sp] : setpoints) {
+      csv << t << ',' << sp.position.x() << ',' << sp.position.y() << ',' << sp.position.z() << ','
+          << (sp.yaw ? fmt::format("{}", *sp.yaw) : std::string()) << '\n';
+    }
+    if (!csv) throw std::runtime_error(out + "/setpoints.csv: cannot write");
   } catch (const std::exception& e) {
     fmt::print(stderr, "{}: {}\n", who, e.what());
     return 2;

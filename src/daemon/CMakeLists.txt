@@ -4,7 +4,8 @@ find_package(nlohmann_json 3 REQUIRED)
 
 topex_add_library(topex_daemon
   SOURCES daemon_config.cpp carrot.cpp serial_pipeline.cpp graph_replica.cpp staged_pipeline.cpp
-    plan_edges.cpp sim_sensor.cpp network_sensor.cpp fc_link_thread.cpp
+    plan_edges.cpp sim_sensor.cpp network_sensor.cpp recording.cpp replay_source.cpp
+    fc_link_thread.cpp
     stats_json.cpp daemon.cpp
   PUBLIC_DEPS topex_config topex_planning topex_sim topex_fc topex_sensors topex_rt nlohmann_json::nlohmann_json
     Eigen3::Eigen

@@ -3,6 +3,8 @@
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/fc_link_thread.hpp"
 #include "topex/daemon/network_sensor.hpp"
+#include "topex/daemon/recording.hpp"
+#include "topex/daemon/replay_source.hpp"
 #include "topex/daemon/serial_pipeline.hpp"
 #include "topex/daemon/sim_sensor.hpp"
 #include "topex/daemon/staged_pipeline.hpp"
@@ -88,6 +90,9 @@ std::optional<Loaded> load(const DaemonOptions& o) {
     if (o.duration_s) l.daemon.duration_s = *o.duration_s;
     if (o.stats) l.daemon.stats_path = *o.stats;
     if (o.sensor_bind) l.daemon.sensor_input.bind = *o.sensor_bind;
+    if (o.record) l.daemon.record_dir = *o.record;
+    if (o.replay) l.daemon.replay_dir = *o.replay;
+    if (o.replay_speed) l.daemon.replay_speed = *o.replay_speed;
     validate(l.daemon, o.config.empty() ? "command line" : origin + " with the command line");
     return l;
   } catch (const std::exception& e) {
@@ -147,6 +152,19 @@ int runDaemon(const DaemonOptions& options) {
   const DaemonConfig& config = loaded->daemon;
 
   const bool simulated = config.sensor == "sim";
+  // A replay runs the network sensor of the recorded kind on a loopback port of its own.
+  DaemonConfig sensor_config = config;
+  std::optional<RecordingReader> recording;
+  if (config.sensor == "replay") {
+    try {
+      recording.emplace(config.replay_dir);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "topexd: replay: {}\n", e.what());
+      return 2;
+    }
+    sensor_config.sensor = recording->sensor();
+    sensor_config.sensor_input.bind = "127.0.0.1:0";
+  }
   GeneratedWorld world;
   if (simulated) {
     try {
@@ -187,6 +205,8 @@ int runDaemon(const DaemonOptions& options) {
   }
   std::unique_ptr<SimSensor> sim;
   std::unique_ptr<NetworkSensor> net;
+  std::unique_ptr<Recorder> recorder;
+  std::unique_ptr<ReplaySource> replay;
   std::string sensor_text;
   if (simulated) {
     sim = std::make_unique<SimSensor>(std::move(world), core, config.sensor_stage, clock, monitor,
@@ -198,20 +218,53 @@ int runDaemon(const DaemonOptions& options) {
       // VLP-16 rotations are placed with the autopilot's poses; registered scans carry their
       // origin and take only the heading from them.
       PoseFeed poses = [&l = *link](fc::VehiclePose& p) { return l.takePose(p); };
-      net = std::make_unique<NetworkSensor>(config, clock, monitor, pipeline, std::move(poses),
-                                            log.logger, t0);
+      net = std::make_unique<NetworkSensor>(sensor_config, clock, monitor, pipeline,
+                                            std::move(poses), log.logger, t0);
     } catch (const std::exception& e) {
-      fmt::print(stderr, "topexd: sensor {} (bind {}): {}\n", config.sensor, sensorBind(config),
-                 e.what());
+      fmt::print(stderr, "topexd: sensor {} (bind {}): {}\n", sensor_config.sensor,
+                 sensorBind(sensor_config), e.what());
       return 2;
     }
-    sensor_text = fmt::format("{} on {}", config.sensor, net->localAddress().toString());
+    sensor_text = fmt::format("{} on {}", sensor_config.sensor, net->localAddress().toString());
+    if (!config.record_dir.empty()) {
+      try {
+        RecorderSettings rs;
+        rs.dir = config.record_dir;
+        rs.sensor = config.sensor;
+        rs.max_file_bytes = static_cast<std::size_t>(config.record_max_file_mb * 1024.0 * 1024.0);
+        rs.max_files = static_cast<std::size_t>(config.record_max_files);
+        recorder = std::make_unique<Recorder>(rs, t0, log.logger);
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "topexd: --record: {}\n", e.what());
+        return 2;
+      }
+      net->setTap([&r = *recorder](std::span<const std::uint8_t> bytes, rt::TimePoint at) {
+        r.record(Channel::Sensor, bytes, at);
+      });
+      link->setTap([&r = *recorder](std::span<const std::uint8_t> bytes, rt::TimePoint at) {
+        r.record(Channel::Autopilot, bytes, at);
+      });
+      sensor_text += fmt::format(", recording to {}", config.record_dir);
+    }
+    if (recording) {
+      try {
+        replay = std::make_unique<ReplaySource>(std::move(*recording), config.replay_speed,
+                                                net->localAddress(), link->localAddress(), clock);
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "topexd: replay: {}\n", e.what());
+        return 2;
+      }
+      sensor_text = fmt::format("replay of {} at {}x ({})", config.replay_dir, config.replay_speed,
+                                sensor_text);
+    }
   }
 
   link->start();
   pipeline.start();
   if (sim) sim->start();
+  if (recorder) recorder->start();
   if (net) net->start();
+  if (replay) replay->start();
   const rt::TimePoint started = clock.now();
   log.logger->info("started: sensor {}, pipeline {}, fc link {} -> {}, end-to-end budget {} ms{}",
                    sensor_text, config.pipeline, link->localAddress().toString(), config.fc.send,
@@ -224,10 +277,16 @@ int runDaemon(const DaemonOptions& options) {
   const rt::TimePoint end = config.duration_s > 0 ? started + fromMs(config.duration_s * 1000.0)
                                                   : rt::TimePoint::max();
   int signal = 0;
+  std::optional<rt::TimePoint> replay_done;
   for (;;) {
     signal = signals.wait(std::chrono::milliseconds(50));
     const rt::TimePoint now = clock.now();
     if (signal != 0 || now >= end) break;
+    if (replay && replay->finished()) {
+      // What the last datagrams set off is planned and sent before the run ends.
+      if (!replay_done) replay_done = now;
+      if (now - *replay_done >= std::chrono::seconds(1)) break;
+    }
     monitor.report(now);
     if (now >= next_progress) {
       next_progress = now + report_period;
@@ -235,11 +294,15 @@ int runDaemon(const DaemonOptions& options) {
     }
   }
   const rt::TimePoint stop_begin = clock.now();
-  log.logger->info("stopping ({})", signal != 0 ? strsignal(signal) : "duration reached");
+  log.logger->info("stopping ({})", signal != 0          ? strsignal(signal)
+                                    : replay_done.has_value() ? "replay finished"
+                                                              : "duration reached");
+  if (replay) replay->stop();
   if (sim) sim->stop();
   if (net) net->stop();
   pipeline.stop();
   link->stop();
+  if (recorder) recorder->stop();
   const rt::TimePoint stop_end = clock.now();
 
   StatsInputs in;
@@ -253,6 +316,11 @@ int runDaemon(const DaemonOptions& options) {
   if (net) {
     in.sensor_input = net->stats();
     if (auto a = net->applied()) in.threads.push_back(*a);
+  }
+  if (recorder) in.recorder = recorder->stats();
+  if (replay) {
+    in.replay = replay->stats();
+    if (in.replay->error) log.logger->error("replay stopped early: {}", *in.replay->error);
   }
   for (const auto& t : in.pipeline.threads) in.threads.push_back(t);
   if (auto a = link->applied()) in.threads.push_back(*a);

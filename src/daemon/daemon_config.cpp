@@ -87,6 +87,11 @@ void readDaemon(Reader r, DaemonConfig& c) {
   r.text("stats", c.stats_path);
   readFc(r.sub("fc"), c.fc);
   readSensorInput(r.sub("sensor_input"), c.sensor_input);
+  r.text("record_dir", c.record_dir);
+  r.real("record_max_file_mb", c.record_max_file_mb, 0.01, 1e6);
+  r.integer("record_max_files", c.record_max_files, 1, 100000);
+  r.text("replay_dir", c.replay_dir);
+  r.real("replay_speed", c.replay_speed, 0.01, 100.0);
   {
     Reader s = r.sub("stages");
     readStage(s.sub("sensor"), c.sensor_stage);
@@ -149,10 +154,20 @@ void validate(const DaemonConfig& c, const std::string& origin) {
   auto fail = [&](const std::string& key, const std::string& why) {
     throw DaemonConfigError(origin + ": " + key + ": " + why);
   };
-  if (c.sensor != "sim" && c.sensor != "vlp16" && c.sensor != "scan") {
-    fail("daemon.sensor", "unknown sensor source '" + c.sensor + "' (available: sim, vlp16, scan)");
+  if (c.sensor != "sim" && c.sensor != "vlp16" && c.sensor != "scan" && c.sensor != "replay") {
+    fail("daemon.sensor",
+         "unknown sensor source '" + c.sensor + "' (available: sim, vlp16, scan, replay)");
   }
-  if (c.sensor != "sim") {
+  if (c.sensor == "replay" && c.replay_dir.empty()) {
+    fail("daemon.replay_dir", "sensor replay needs the recording to play (--replay DIR)");
+  }
+  if (!c.record_dir.empty() && c.sensor != "vlp16" && c.sensor != "scan") {
+    fail("daemon.record_dir", "only a network sensor (vlp16, scan) can be recorded, not '" + c.sensor + "'");
+  }
+  if (!std::isfinite(c.replay_speed) || c.replay_speed <= 0.0) {
+    fail("daemon.replay_speed", "must be a positive factor");
+  }
+  if (c.sensor == "vlp16" || c.sensor == "scan") {
     try {
       fc::parseEndpoint(sensorBind(c), /*allow_port_zero=*/true);
     } catch (const fc::EndpointError& e) {

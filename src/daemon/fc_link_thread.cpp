@@ -114,6 +114,7 @@ void FcLinkThread::receive(rt::TimePoint now) {
     }
     datagrams_in_.fetch_add(1, std::memory_order_relaxed);
     if (r.truncated) ++truncated_;  // the parser then counts the cut frame too
+    if (tap_) tap_(std::span<const std::uint8_t>(buffer_.data(), r.size), now);
     link_.onDatagram(std::span<const std::uint8_t>(buffer_.data(), r.size), now);
     if (const std::uint64_t n = link_.counters().poses; n != poses_published_ && link_.pose()) {
       poses_published_ = n;

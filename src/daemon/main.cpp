@@ -15,10 +15,17 @@ int main(int argc, char** argv) {
   app.add_option("--sensor", o.sensor,
                  "Sensor source: sim (the built-in simulator, in real time), vlp16 (VLP-16 data "
                  "packets over UDP, placed with the autopilot's pose) or scan (registered scans "
-                 "over UDP, docs/scan-protocol.md)");
+                 "over UDP, docs/scan-protocol.md) or replay (a recording, --replay)");
   app.add_option("--sensor-bind", o.sensor_bind,
                  "vlp16/scan: local HOST:PORT the sensor's datagrams arrive on (default "
                  "127.0.0.1:2368 for vlp16, 127.0.0.1:2369 for scan)");
+  app.add_option("--record", o.record,
+                 "vlp16/scan: keep every inbound datagram (sensor and autopilot) with its arrival "
+                 "time in this folder, in rotated files");
+  app.add_option("--replay", o.replay, "With --sensor replay: the recording folder to play back");
+  app.add_option("--replay-speed", o.replay_speed,
+                 "Replay pace: 1 as recorded (default), 2 twice as fast")
+      ->check(CLI::PositiveNumber);
   app.add_option("--pipeline", o.pipeline,
                  "staged (a thread per stage, the default) or serial (one planning thread)");
   app.add_option("--world", o.world, "sim: world name (cave, mine, tunnel, a config/worlds name) or a world file");

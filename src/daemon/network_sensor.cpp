@@ -115,6 +115,7 @@ void NetworkSensor::run(std::stop_token stop) {
       }
       datagrams_.fetch_add(1, std::memory_order_relaxed);
       const rt::TimePoint now = clock_.now();
+      if (tap_) tap_(std::span<const std::uint8_t>(buffer_.data(), std::min(r.size, buffer_.size())), now);
       if (r.truncated) {
         // Longer than any datagram of either protocol: neither decoder would take it.
         ++truncated_;

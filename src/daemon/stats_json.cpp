@@ -147,6 +147,18 @@ nlohmann::json makeStats(const StatsInputs& in) {
     }
     j["sensor_input"] = sj;
   }
+  if (in.recorder) {
+    const RecorderStats& r = *in.recorder;
+    j["recording"] = {{"recorded", r.recorded}, {"dropped", r.dropped},       {"cut", r.cut},
+                      {"write_errors", r.write_errors}, {"files", r.files},
+                      {"files_deleted", r.files_deleted}, {"bytes", r.bytes}};
+  }
+  if (in.replay) {
+    j["replay"] = {{"sent", in.replay->sent},
+                   {"send_errors", in.replay->send_errors},
+                   {"finished", in.replay->finished},
+                   {"error", in.replay->error ? nlohmann::json(*in.replay->error) : nlohmann::json(nullptr)}};
+  }
 
   nlohmann::json threads = nlohmann::json::object();
   for (const rt::StageThreadApplied& t : in.threads) {

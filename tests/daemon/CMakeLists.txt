@@ -26,7 +26,8 @@ topex_add_test(test_daemon_graph_replica SOURCES test_graph_replica.cpp DEPS top
 topex_add_test(test_daemon_staged_pipeline SOURCES test_staged_pipeline.cpp DEPS topex_daemon)
 
 # Hardware in the loop: the built topex sim --serve plays the drone for the built topexd.
-topex_add_test(test_daemon_hil SERIAL SOURCES test_daemon_hil.cpp DEPS nlohmann_json::nlohmann_json)
+topex_add_test(test_daemon_hil SERIAL SOURCES test_daemon_hil.cpp
+  DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(test_daemon_hil PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
   TOPEX_BINARY="$<TARGET_FILE:topex>")
 add_dependencies(test_daemon_hil topexd topex)

@@ -1,6 +1,8 @@
 // Hardware in the loop on loopback: `topex sim --serve` plays the drone (VLP-16 packets, MAVLink
 // heartbeat and ODOMETRY, flying the setpoints it receives) and topexd flies it with
 // `--sensor vlp16`. Both are the built binaries, as a user runs them; the run must explore.
+// The daemon records what it received; `--sensor replay` of that recording must command the
+// same setpoints (within the stated tolerance) as the live run did.
 
 #include <gtest/gtest.h>
 
@@ -12,9 +14,19 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "subprocess.hpp"
+#include "topex/fc/ned_enu.hpp"
+#include "topex/fc/udp_socket.hpp"
+#include "topex/mavlink/codec.hpp"
+#include "topex/mavlink/datagram_parser.hpp"
+#include "topex/mavlink/messages.hpp"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 
 namespace topex::daemon {
 namespace {
@@ -48,6 +60,34 @@ std::vector<std::pair<double, double>> readTimeline(const std::string& path) {
   return rows;
 }
 
+// Positions of setpoints.csv (t,x,y,z,yaw).
+std::vector<Eigen::Vector3d> readSetpoints(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<Eigen::Vector3d> out;
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string f[4];
+    for (auto& x : f) std::getline(s, x, ',');
+    out.emplace_back(std::stod(f[1]), std::stod(f[2]), std::stod(f[3]));
+  }
+  return out;
+}
+
+// For each of `a`, the distance to the nearest of `b`; sorted.
+std::vector<double> nearestDistances(const std::vector<Eigen::Vector3d>& a,
+                                     const std::vector<Eigen::Vector3d>& b) {
+  std::vector<double> d;
+  for (const auto& p : a) {
+    double best = 1e9;
+    for (const auto& q : b) best = std::min(best, (p - q).norm());
+    d.push_back(best);
+  }
+  std::sort(d.begin(), d.end());
+  return d;
+}
+
 std::string readFile(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -65,9 +105,12 @@ TEST(DaemonHil, SimulatorServesTheDaemonOverUdpAndTheVehicleExplores) {
   const std::string run = tempPath("run");
   fs::remove_all(run);
 
+  const std::string recording = tempPath("recording");
+  fs::remove_all(recording);
   Subprocess planner({TOPEX_DAEMON_BINARY, "--sensor", "vlp16", "--sensor-bind", lidar, "--fc-bind",
-                     fc, "--fc-send", sim, "--duration", "34", "--stats", stats},
-                    tempPath("topexd.log"));
+                      fc, "--fc-send", sim, "--duration", "34", "--stats", stats, "--record",
+                      recording},
+                     tempPath("topexd.log"));
   Subprocess drone({TOPEX_BINARY, "sim", "--serve", "--world", "cave", "--time-limit", "30",
                     "--mavlink-send", fc, "--mavlink-bind", sim, "--lidar-send", lidar, "--out", run,
                     "--no-plots"},
@@ -102,7 +145,51 @@ TEST(DaemonHil, SimulatorServesTheDaemonOverUdpAndTheVehicleExplores) {
   EXPECT_GT(s["exploration"]["scans_planned"].get<std::uint64_t>(), 50u);
   EXPECT_GT(s["exploration"]["graph"]["nodes"].get<int>(), 2);
   EXPECT_GT(s["fc"]["setpoints_out"].get<std::uint64_t>(), 100u) << s["fc"].dump(2);
+  EXPECT_EQ(s["recording"]["dropped"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(s["recording"]["recorded"].get<std::uint64_t>(),
+            in["datagrams"].get<std::uint64_t>() + s["datagrams"]["in"].get<std::uint64_t>());
+
+  // Replay: the same datagrams at the recorded pace; we take the setpoints where the
+  // simulator took them.
+  fc::UdpSocket autopilot(sim);
+  const std::string replay_stats = tempPath("replay.json");
+  Subprocess replayer({TOPEX_DAEMON_BINARY, "--sensor", "replay", "--replay", recording, "--fc-bind",
+                       fc, "--fc-send", sim, "--duration", "60", "--stats", replay_stats},
+                      tempPath("replay.log"));
+  std::vector<Eigen::Vector3d> replayed;
+  mavlink::DatagramParser parser;
+  std::vector<std::uint8_t> buf(4096);
+  while (!replayer.wait(std::chrono::milliseconds(0))) {
+    const fc::RecvResult r = autopilot.tryRecv(buf);
+    if (r.status != fc::IoStatus::kOk) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      continue;
+    }
+    parser.parse(
+        std::span<const std::uint8_t>(buf.data(), r.size),
+        [&](const mavlink::Frame& f) {
+          if (auto sp = mavlink::decodeMessage<mavlink::SetPositionTargetLocalNed>(f)) {
+            replayed.push_back(fc::nedToEnu(Eigen::Vector3d(sp->x, sp->y, sp->z)));
+          }
+        },
+        [](const auto&) {});
+  }
+  ASSERT_EQ(replayer.wait(std::chrono::seconds(1)), 0) << readFile(tempPath("replay.log"));
+  const nlohmann::json rs = readJson(replay_stats);
+  EXPECT_TRUE(rs["replay"]["finished"].get<bool>());
+  EXPECT_EQ(rs["replay"]["sent"], s["recording"]["recorded"]);
+  EXPECT_EQ(rs["sensor_input"]["rejected"].get<std::uint64_t>(), 0u);
+  // Stated tolerance: replayed and live setpoints within 0.3 m of each other for 90 % of them
+  // and 1 m for all (thread timing may shift a re-plan by a scan).
+  const std::vector<Eigen::Vector3d> live = readSetpoints(run + "/setpoints.csv");
+  ASSERT_GT(live.size(), 200u);
+  ASSERT_GT(replayed.size(), 200u);
+  for (const auto& d : {nearestDistances(replayed, live), nearestDistances(live, replayed)}) {
+    EXPECT_LT(d[d.size() * 9 / 10], 0.3);
+    EXPECT_LT(d.back(), 1.0);
+  }
   fs::remove_all(run);
+  fs::remove_all(recording);
 }
 
 }  // namespace

@@ -13,6 +13,9 @@ struct DaemonOptions {
   std::string config;  // YAML file; empty = built-in defaults
   std::optional<std::string> sensor;
   std::optional<std::string> sensor_bind;
+  std::optional<std::string> record;         // folder
+  std::optional<std::string> replay;         // folder
+  std::optional<double> replay_speed;
   std::optional<std::string> pipeline;  // staged | serial
   std::optional<std::string> world;
   std::optional<std::string> fc_send;

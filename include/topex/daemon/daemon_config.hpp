@@ -62,13 +62,20 @@ struct SensorInputSettings {
 
 struct DaemonConfig {
   // sim: the built-in simulator in real time; vlp16: VLP-16 data packets over UDP, placed with
-  // the autopilot's pose; scan: registered world-frame scans over UDP.
+  // the autopilot's pose; scan: registered world-frame scans over UDP; replay: a recording
+  // of either played back to the daemon's own sockets (replay_dir).
   std::string sensor = "sim";
   std::string world = "cave";  // sim: world name or file, as `topex sim --world`
   double duration_s = 0.0;     // s of running before a clean stop; 0 = until SIGINT/SIGTERM
   std::string stats_path;      // stats JSON written at stop; empty = none
   FcSettings fc;
   SensorInputSettings sensor_input;
+  // Recording of every inbound datagram (vlp16 / scan sensors) and its replay (sensor "replay").
+  std::string record_dir;             // empty: no recording
+  double record_max_file_mb = 256.0;  // MiB per file before the next one begins
+  int record_max_files = 8;           // files kept; the oldest beyond are deleted
+  std::string replay_dir;             // sensor "replay": the recording to play
+  double replay_speed = 1.0;          // 1: as recorded; 2: twice as fast
   // "staged": a thread per stage of the method (DESIGN.md); "serial": one planning thread
   // running the whole Explorer per scan, the latency benchmark's baseline.
   std::string pipeline = "staged";

@@ -16,6 +16,8 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <memory>
 #include <optional>
 #include <stop_token>
@@ -61,6 +63,10 @@ class FcLinkThread {
   // The next pose the autopilot reported, oldest first, for one consumer thread (a network
   // sensor places its scans with them). The edge drops the oldest when nobody takes them.
   bool takePose(fc::VehiclePose& out) { return poses_.try_pop(out); }
+  // Sees every datagram from the network as it arrived (a recorder); before start() only.
+  void setTap(std::function<void(std::span<const std::uint8_t>, rt::TimePoint)> tap) {
+    tap_ = std::move(tap);
+  }
 
  private:
   void run(std::stop_token stop);
@@ -94,6 +100,7 @@ class FcLinkThread {
   std::uint64_t truncated_ = 0;
   std::uint64_t poses_published_ = 0;  // link_.counters().poses when the last pose was published
   rt::PolicyRing<fc::VehiclePose> poses_{128, rt::OverflowPolicy::DropOldest};
+  std::function<void(std::span<const std::uint8_t>, rt::TimePoint)> tap_;
 
   std::atomic<std::uint64_t> datagrams_in_{0};
   std::atomic<std::uint64_t> frames_out_{0};

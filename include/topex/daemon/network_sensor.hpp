@@ -32,6 +32,8 @@ namespace topex::daemon {
 // Takes the next pose the autopilot reported, oldest first; false when there is none. Called
 // from the sensor thread only.
 using PoseFeed = std::function<bool(fc::VehiclePose&)>;
+// Sees every datagram as it arrived, before decoding (a recorder); from the sensor thread.
+using DatagramTap = std::function<void(std::span<const std::uint8_t>, rt::TimePoint)>;
 
 // What came in and what became of it. Counters are live; the decoder and assembler figures are
 // complete after stop().
@@ -67,6 +69,8 @@ class NetworkSensor {
   NetworkSensor(const NetworkSensor&) = delete;
   NetworkSensor& operator=(const NetworkSensor&) = delete;
 
+  // Before start() only.
+  void setTap(DatagramTap tap) { tap_ = std::move(tap); }
   void start();
   void stop();
 
@@ -91,6 +95,7 @@ class NetworkSensor {
   rt::StageId stage_;
   Pipeline& pipeline_;
   PoseFeed poses_;
+  DatagramTap tap_;
   std::shared_ptr<spdlog::logger> logger_;
   rt::TimePoint t0_;
   bool vlp16_;

@@ -4,6 +4,8 @@
 
 #include "topex/daemon/fc_link_thread.hpp"
 #include "topex/daemon/network_sensor.hpp"
+#include "topex/daemon/recording.hpp"
+#include "topex/daemon/replay_source.hpp"
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/sim_sensor.hpp"
 #include "topex_rt/deadline_monitor.hpp"
@@ -23,6 +25,8 @@ struct StatsInputs {
   FcThreadStats fc;
   std::optional<SimStats> sim;
   std::optional<NetworkSensorStats> sensor_input;  // vlp16 / scan
+  std::optional<RecorderStats> recorder;
+  std::optional<ReplayStats> replay;
   std::vector<rt::StageThreadApplied> threads;
   double run_s = 0.0;   // from the threads' start to the stop request
   double stop_ms = 0.0; // from the stop request until every thread was joined
