@@ -24,3 +24,7 @@ add_dependencies(test_daemon_node_peer topexd)
 topex_add_test(test_daemon_graph_replica SOURCES test_graph_replica.cpp DEPS topex_daemon)
 # The staged pipeline in-process; real threads, timing-insensitive checks.
 topex_add_test(test_daemon_staged_pipeline SOURCES test_staged_pipeline.cpp DEPS topex_daemon)
+
+# The operator's controls: the command state machine, COMMAND_LONG and COMMAND_ACK.
+topex_add_test(test_daemon_operator_control SOURCES test_daemon_operator_control.cpp
+  DEPS topex_control)
