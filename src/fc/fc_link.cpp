@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -23,6 +24,15 @@ nanoseconds periodOf(double rate_hz) {
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
+// What goes on the wire is float: a finite double past FLT_MAX would arrive as infinity.
+bool fitsFloat(double x) {
+  return std::isfinite(x) && std::abs(x) <= double{std::numeric_limits<float>::max()};
+}
+
+nanoseconds secondsToNs(double s) {
+  return duration_cast<nanoseconds>(std::chrono::duration<double>(s));
+}
+
 }  // namespace
 
 void validate(const FcLinkConfig& c) {
@@ -43,6 +53,21 @@ void validate(const FcLinkConfig& c) {
   if (c.status_queue == 0 || c.status_per_poll == 0 || c.command_queue == 0) {
     fail("status_queue, status_per_poll and command_queue must be at least 1");
   }
+  if (!(c.pose_timeout_s > 0.0 && std::isfinite(c.pose_timeout_s))) {
+    fail("pose_timeout_s must be positive, got " + std::to_string(c.pose_timeout_s));
+  }
+  if (!(c.max_pose_jump_m > 0.0 && std::isfinite(c.max_pose_jump_m))) {
+    fail("max_pose_jump_m must be positive, got " + std::to_string(c.max_pose_jump_m));
+  }
+  if (!(c.max_pose_speed_mps >= 0.0 && std::isfinite(c.max_pose_speed_mps))) {
+    fail("max_pose_speed_mps must be >= 0, got " + std::to_string(c.max_pose_speed_mps));
+  }
+  for (const std::uint8_t id : c.gcs_sysids) {
+    if (id == 0) fail("gcs_sysids: 0 is the broadcast address, not a ground station");
+  }
+  if (c.signing_start_timestamp > mav::kMaxSigningTimestamp) {
+    fail("signing_start_timestamp does not fit in 48 bits");
+  }
   if (c.sysid == 0) fail("sysid 0 is the broadcast address, not a system");
   if (c.target_sysid == 0) fail("target_sysid 0 is the broadcast address, not an autopilot");
 }
@@ -55,6 +80,50 @@ FcLink::FcLink(FcLinkConfig config)
       status_(config_.status_queue),
       commands_(config_.command_queue) {
   out_.reserve(2 + config_.status_per_poll);
+  for (const std::uint8_t id : config_.gcs_sysids) gcs_[id] = true;
+  if (config_.signing_key) {
+    verifier_ = mav::SignatureVerifier(*config_.signing_key);
+    signer_.emplace(*config_.signing_key, config_.signing_link_id,
+                    config_.signing_start_timestamp);
+  }
+}
+
+const char* toString(HoldReason reason) noexcept {
+  switch (reason) {
+    case HoldReason::kNone: return "none";
+    case HoldReason::kNoFc: return "no_fc";
+    case HoldReason::kPoseLost: return "pose_lost";
+    case HoldReason::kWaitingForPose: return "waiting_for_pose";
+  }
+  return "unknown";
+}
+
+std::uint64_t FcLink::signingNow(TimePoint now) const noexcept {
+  // Without a wall-clock start the link has no signing clock: 0 tells the signer and the
+  // verifier so (the signer then only counts up, the verifier skips its lead check).
+  if (config_.signing_start_timestamp == 0 || !start_ || now < *start_) return 0;
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(now - *start_).count();
+  return std::min(mav::kMaxSigningTimestamp,
+                  config_.signing_start_timestamp + static_cast<std::uint64_t>(us) / 10);
+}
+
+bool FcLink::admit(const mav::Frame& frame, TimePoint now) {
+  if (!verifier_.enabled()) return true;
+  const mav::SignatureCheck check = verifier_.verify(frame, signingNow(now));
+  if (check == mav::SignatureCheck::kAccepted) {
+    // The spec: a newer correctly signed timestamp moves ours forward.
+    signer_->advanceTo(verifier_.localTimestamp());
+    return true;
+  }
+  if (check == mav::SignatureCheck::kUnsigned && config_.accept_unsigned) {
+    ++counters_.unsigned_accepted;
+    return true;
+  }
+  return false;
+}
+
+bool FcLink::commandSourceAllowed(std::uint8_t sysid, std::uint8_t compid) const noexcept {
+  return (sysid == config_.target_sysid && compid == config_.target_compid) || gcs_[sysid];
 }
 
 DatagramSummary FcLink::onDatagram(std::span<const std::uint8_t> bytes, TimePoint now) {
@@ -74,12 +143,18 @@ DatagramSummary FcLink::onDatagram(std::span<const std::uint8_t> bytes, TimePoin
 
 void FcLink::handleFrame(const mav::Frame& frame, TimePoint now) {
   const mav::FrameHeader& h = frame.header;
-  // Operator commands may come from any system (a ground station), but must be addressed to us.
+  // Signing first: nothing from a frame that fails it is looked at, not even its ids.
+  if (!admit(frame, now)) return;
+  // Operator commands come from the autopilot or a configured ground station, addressed to us.
   if (const auto cmd = mav::decodeMessage<mav::CommandLong>(frame)) {
     const bool for_us = (cmd->target_system == 0 || cmd->target_system == config_.sysid) &&
                         (cmd->target_component == 0 || cmd->target_component == config_.compid);
     if (!for_us) {
       ++counters_.foreign_frames;
+      return;
+    }
+    if (!commandSourceAllowed(h.sysid, h.compid)) {
+      ++counters_.commands_rejected_source;
       return;
     }
     ++counters_.commands;
@@ -129,9 +204,10 @@ void FcLink::onOdometry(const mav::Odometry& m, TimePoint now) {
   p.source = PoseSource::kOdometry;
   p.received = now;
   p.fc_time_us = m.time_usec;
-  pose_ = p;
+  p.reset_counter = m.reset_counter;
+  if (!poseAcceptable(p)) return;
+  acceptPose(p);
   last_odometry_ = now;
-  ++counters_.poses;
 }
 
 void FcLink::onLocalPosition(const mav::LocalPositionNed& m, TimePoint now) {
@@ -155,7 +231,39 @@ void FcLink::onLocalPosition(const mav::LocalPositionNed& m, TimePoint now) {
   p.source = PoseSource::kLocalPositionNed;
   p.received = now;
   p.fc_time_us = std::uint64_t{m.time_boot_ms} * 1000;
+  if (!poseAcceptable(p)) return;
+  acceptPose(p);
+}
+
+bool FcLink::poseAcceptable(const VehiclePose& p) {
+  const std::optional<VehiclePose>& same =
+      p.source == PoseSource::kOdometry ? last_odometry_pose_ : last_local_position_pose_;
+  // After a pose loss the autopilot may have rebooted and restarted its clock.
+  const bool continuing =
+      last_pose_ && p.received - *last_pose_ <= secondsToNs(config_.pose_timeout_s);
+  if (same && continuing && p.fc_time_us < same->fc_time_us) {
+    ++counters_.poses_rejected_time;
+    return false;
+  }
+  const bool estimator_reset =
+      p.source == PoseSource::kOdometry && same && p.reset_counter != same->reset_counter;
+  if (pose_ && last_pose_ && !estimator_reset) {
+    const double gap_s = std::chrono::duration<double>(p.received - *last_pose_).count();
+    const double allowance =
+        config_.max_pose_jump_m + config_.max_pose_speed_mps * std::max(0.0, gap_s);
+    if ((p.position_enu - pose_->position_enu).norm() > allowance) {
+      ++counters_.poses_rejected_jump;
+      return false;
+    }
+  }
+  return true;
+}
+
+void FcLink::acceptPose(const VehiclePose& p) {
   pose_ = p;
+  (p.source == PoseSource::kOdometry ? last_odometry_pose_ : last_local_position_pose_) = p;
+  last_pose_ = p.received;
+  had_pose_ = true;
   ++counters_.poses;
 }
 
@@ -173,7 +281,8 @@ void FcLink::onAttitude(const mav::Attitude& m) {
 }
 
 bool FcLink::setGoal(const Eigen::Vector3d& position_enu, double yaw_enu) {
-  if (!finite(position_enu) || !std::isfinite(yaw_enu)) {
+  if (!fitsFloat(position_enu.x()) || !fitsFloat(position_enu.y()) ||
+      !fitsFloat(position_enu.z()) || !std::isfinite(yaw_enu)) {
     ++counters_.goals_rejected_nonfinite;
     return false;
   }
@@ -205,14 +314,62 @@ std::optional<Target> FcLink::target() const {
 
 bool FcLink::fcAlive(TimePoint now) const noexcept {
   if (!last_fc_heartbeat_) return false;
-  return now - *last_fc_heartbeat_ <=
-         duration_cast<nanoseconds>(std::chrono::duration<double>(config_.heartbeat_timeout_s));
+  return now - *last_fc_heartbeat_ <= secondsToNs(config_.heartbeat_timeout_s);
 }
 
 FcLinkCounters FcLink::counters() const noexcept {
   FcLinkCounters c = counters_;
   c.parse = parser_.counters();
+  c.signing = verifier_.counters();
   return c;
+}
+
+void FcLink::updateHold(TimePoint now) {
+  // A companion computer must not stream goals to an autopilot that does not answer, nor
+  // steer by a pose that stopped: both hold where the vehicle last was, and say so once.
+  const bool alive = fcAlive(now);
+  if (fc_was_alive_ && !alive) {
+    ++counters_.fc_losses;
+    sendStatus(mav::kSeverityWarning, "topex: autopilot heartbeat lost, holding");
+  } else if (!fc_was_alive_ && alive && counters_.fc_losses > 0) {
+    sendStatus(mav::kSeverityNotice, "topex: autopilot heartbeat back");
+  }
+  fc_was_alive_ = alive;
+
+  const bool pose_lost =
+      had_pose_ && now - *last_pose_ > secondsToNs(config_.pose_timeout_s);
+  const bool was_pose_lost = pose_lost_;
+  if (pose_lost && !was_pose_lost) {
+    ++counters_.pose_losses;
+    sendStatus(mav::kSeverityWarning, "topex: no pose from the autopilot, holding");
+  } else if (!pose_lost && was_pose_lost) {
+    sendStatus(mav::kSeverityNotice, "topex: pose back");
+  }
+  pose_lost_ = pose_lost;
+
+  HoldReason reason = HoldReason::kNone;
+  if (!alive) {
+    reason = HoldReason::kNoFc;
+  } else if (pose_lost) {
+    reason = HoldReason::kPoseLost;
+  } else if (config_.require_pose && !had_pose_) {
+    reason = HoldReason::kWaitingForPose;
+  }
+  if (reason != HoldReason::kNone && hold_reason_ == HoldReason::kNone) {
+    // Latched at the last good pose, so the hold does not follow a stale or absent stream.
+    paused_hold_.reset();
+    if (pose_) paused_hold_ = Target{pose_->position_enu, pose_->yaw_enu, pose_->has_yaw, true};
+  } else if (reason == HoldReason::kNone && hold_reason_ != HoldReason::kNone) {
+    paused_hold_.reset();
+    if (counters_.fc_losses + counters_.pose_losses > 0) {
+      sendStatus(mav::kSeverityNotice, "topex: goals resumed");
+    }
+  }
+  if (reason != HoldReason::kNone && !paused_hold_ && pose_) {
+    // The pause began before any pose (autopilot silent from the start): hold at the first.
+    paused_hold_ = Target{pose_->position_enu, pose_->yaw_enu, pose_->has_yaw, true};
+  }
+  hold_reason_ = reason;
 }
 
 bool FcLink::due(std::optional<TimePoint>& next, TimePoint now, nanoseconds period) {
@@ -227,33 +384,44 @@ bool FcLink::due(std::optional<TimePoint>& next, TimePoint now, nanoseconds peri
 std::span<const OutgoingFrame> FcLink::poll(TimePoint now) {
   if (!start_) start_ = now;
   out_.clear();
-  if (due(next_heartbeat_, now, heartbeat_period_)) emitHeartbeat();
+  updateHold(now);
+  if (due(next_heartbeat_, now, heartbeat_period_)) emitHeartbeat(now);
   if (due(next_setpoint_, now, setpoint_period_)) emitSetpoint(now);
   for (std::size_t i = 0; i < config_.status_per_poll && !status_.empty(); ++i) {
-    OutgoingFrame& f = out_.emplace_back();
-    f.size = sender_.encode(*status_.pop(), f.bytes);
-    f.msgid = mav::StatusText::kMsgId;
-    ++counters_.status_out;
+    if (emit(*status_.pop(), now)) ++counters_.status_out;
   }
   return out_;
 }
 
-void FcLink::emitHeartbeat() {
+template <class Msg>
+bool FcLink::emit(const Msg& msg, TimePoint now) {
+  OutgoingFrame& f = out_.emplace_back();
+  f.size = sender_.encode(msg, f.bytes);
+  f.msgid = Msg::kMsgId;
+  if (signer_ && f.size > 0) f.size = signer_->sign(f.bytes, f.size, Msg::kCrcExtra, signingNow(now));
+  if (f.size == 0) {
+    // Unsignable (the 48-bit timestamp used up): an unsigned frame would only be dropped.
+    ++counters_.signing_failures;
+    out_.pop_back();
+    return false;
+  }
+  return true;
+}
+
+void FcLink::emitHeartbeat(TimePoint now) {
   mav::Heartbeat hb;
   hb.type = mav::kMavTypeOnboardController;
   hb.autopilot = mav::kMavAutopilotInvalid;  // we are not a flight controller
   hb.system_status = mav::kMavStateActive;
-  OutgoingFrame& f = out_.emplace_back();
-  f.size = sender_.encode(hb, f.bytes);
-  f.msgid = mav::Heartbeat::kMsgId;
-  ++counters_.heartbeats_out;
+  if (emit(hb, now)) ++counters_.heartbeats_out;
 }
 
 void FcLink::emitSetpoint(TimePoint now) {
   if (!goal_ && !hold_ && pose_) {
     hold_ = Target{pose_->position_enu, pose_->yaw_enu, pose_->has_yaw, true};
   }
-  const std::optional<Target>& t = goal_ ? goal_ : hold_;
+  const bool paused = hold_reason_ != HoldReason::kNone;
+  const std::optional<Target>& t = paused ? paused_hold_ : goal_ ? goal_ : hold_;
   if (!t) {
     // Streaming (0, 0, 0) would fly the vehicle to the origin: send nothing until we know.
     ++counters_.setpoints_skipped_no_pose;
@@ -271,10 +439,16 @@ void FcLink::emitSetpoint(TimePoint now) {
   sp.target_system = config_.target_sysid;
   sp.target_component = config_.target_compid;
   sp.coordinate_frame = mav::kMavFrameLocalNed;
-  OutgoingFrame& f = out_.emplace_back();
-  f.size = sender_.encode(sp, f.bytes);
-  f.msgid = mav::SetPositionTargetLocalNed::kMsgId;
+  if (!std::isfinite(sp.x) || !std::isfinite(sp.y) || !std::isfinite(sp.z) ||
+      !std::isfinite(sp.yaw)) {
+    // setGoal and the pose checks keep NaN/inf out; this is the last line before the wire.
+    ++counters_.setpoints_rejected_nonfinite;
+    return;
+  }
+  if (!emit(sp, now)) return;
+  out_.back().carries_goal = !paused && goal_.has_value();
   ++counters_.setpoints_out;
+  if (paused) ++counters_.setpoints_held;
 }
 
 }  // namespace topex::fc

@@ -43,6 +43,10 @@ class Peer {
   mav::Sender sender_;
 };
 
+// The autopilot's HEARTBEAT: goals stream only while it keeps coming.
+const mav::Heartbeat kPx4Heartbeat{393216, mav::kMavTypeQuadrotor, mav::kMavAutopilotPx4, 153,
+                                   mav::kMavStateActive, 3};
+
 mav::Odometry odometry(float x, float y, float z, double yaw_ned) {
   mav::Odometry o;
   o.time_usec = 123;
@@ -113,6 +117,8 @@ TEST(FcLink, GoalGoesOutInNedAsTheTestVectorSays) {
   FcLink link;
   Peer fc;
   link.onDatagram(fc.frame(odometry(0, 0, 0, 0)), kT0);  // time_boot_ms counts from here
+  link.onDatagram(fc.frame(kPx4Heartbeat), kT0 + 900ms);
+  link.onDatagram(fc.frame(odometry(0, 0, 0, 0)), kT0 + 900ms);  // a pose stream, not a lost one
   ASSERT_TRUE(link.setGoal(nedToEnu({1, 2, -3}), yawNedToEnu(0.5)));
   EXPECT_EQ(link.target()->position_enu, Eigen::Vector3d(2, 1, 3));
   const auto out = link.poll(kT0 + 1000ms);
@@ -153,6 +159,8 @@ TEST(FcLink, EnuNedRoundTripThroughTheWire) {
     const double yaw = wrapAngle(u(rng));
     ASSERT_TRUE(link.setGoal(goal, yaw));
     t += 100ms;
+    link.onDatagram(fc.frame(kPx4Heartbeat), t);
+    link.onDatagram(fc.frame(odometry(0, 0, 0, 0)), t);
     const auto sp = setpointIn(link.poll(t));
     ASSERT_TRUE(sp);
     // Back through an FC that reports the setpoint as its pose.
@@ -171,11 +179,13 @@ TEST(FcLink, SetpointAndHeartbeatRatesAreExactOverSimulatedTime) {
     FcLinkConfig cfg;
     cfg.setpoint_rate_hz = rate;
     FcLink link(cfg);
+    Peer fc;
     ASSERT_TRUE(link.setGoal({1, 2, 3}, 0));
     std::size_t setpoints = 0, heartbeats = 0;
     std::optional<TimePoint> last;
     std::chrono::nanoseconds min_gap = 1h;
     for (TimePoint t = kT0; t < kT0 + 10s; t += 1ms) {
+      if ((t - kT0) % 1s == 0ns) link.onDatagram(fc.frame(kPx4Heartbeat), t);
       for (const OutgoingFrame& f : link.poll(t)) {
         if (f.msgid == mav::Heartbeat::kMsgId) ++heartbeats;
         if (f.msgid == mav::SetPositionTargetLocalNed::kMsgId) {
@@ -195,11 +205,13 @@ TEST(FcLink, SetpointAndHeartbeatRatesAreExactOverSimulatedTime) {
 
 TEST(FcLink, JitteredPollingKeepsTheAverageRateWithoutBursts) {
   FcLink link;  // 10 Hz
+  Peer fc;
   ASSERT_TRUE(link.setGoal({0, 0, 1}, 0));
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> step_ms(1, 40);
   std::size_t setpoints = 0;
   for (TimePoint t = kT0; t < kT0 + 60s; t += std::chrono::milliseconds(step_ms(rng))) {
+    link.onDatagram(fc.frame(kPx4Heartbeat), t);
     std::size_t in_this_poll = 0;
     for (const OutgoingFrame& f : link.poll(t)) {
       in_this_poll += f.msgid == mav::SetPositionTargetLocalNed::kMsgId;
@@ -210,6 +222,7 @@ TEST(FcLink, JitteredPollingKeepsTheAverageRateWithoutBursts) {
   EXPECT_NEAR(static_cast<double>(setpoints), 600.0, 2.0);
   // A stall of 5 s is followed by one setpoint, not fifty.
   const TimePoint later = kT0 + 65s;
+  link.onDatagram(fc.frame(kPx4Heartbeat), later);
   std::size_t after_stall = 0;
   for (const OutgoingFrame& f : link.poll(later)) {
     after_stall += f.msgid == mav::SetPositionTargetLocalNed::kMsgId;
@@ -227,6 +240,7 @@ TEST(FcLink, HoldsWhereTheVehicleWasWhileThereIsNoGoal) {
   EXPECT_EQ(link.counters().setpoints_skipped_no_pose, 1u);
   EXPECT_FALSE(link.target());
 
+  link.onDatagram(fc.frame(kPx4Heartbeat), kT0 + 50ms);
   link.onDatagram(fc.frame(odometry(5, 6, -7, 0.25)), kT0 + 50ms);
   auto sp = setpointIn(link.poll(kT0 + 100ms));
   ASSERT_TRUE(sp);
@@ -249,13 +263,13 @@ TEST(FcLink, HoldsWhereTheVehicleWasWhileThereIsNoGoal) {
   EXPECT_FALSE(link.target()->hold);
   sp = setpointIn(link.poll(kT0 + 300ms));
   EXPECT_EQ(sp->z, -10.0f);
-  link.onDatagram(fc.frame(odometry(8, 9, -4, 0.25)), kT0 + 350ms);
+  link.onDatagram(fc.frame(odometry(6.5f, 7, -6.5f, 0.25)), kT0 + 350ms);
   link.clearGoal();
   sp = setpointIn(link.poll(kT0 + 400ms));
   ASSERT_TRUE(sp);
-  EXPECT_EQ(sp->x, 8.0f);
-  EXPECT_EQ(sp->y, 9.0f);
-  EXPECT_EQ(sp->z, -4.0f);
+  EXPECT_EQ(sp->x, 6.5f);
+  EXPECT_EQ(sp->y, 7.0f);
+  EXPECT_EQ(sp->z, -6.5f);
 }
 
 TEST(FcLink, HoldWithoutYawSendsPositionOnly) {

@@ -5,6 +5,7 @@
 // everything this class takes or gives is ENU (z up), everything on the wire is NED.
 
 #include <Eigen/Core>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "topex/mavlink/frame.hpp"
 #include "topex/mavlink/messages.hpp"
 #include "topex/mavlink/sender.hpp"
+#include "topex/mavlink/signing.hpp"
 
 namespace topex::fc {
 
@@ -36,6 +38,35 @@ struct FcLinkConfig {
   std::size_t status_queue = 16;       // STATUSTEXT lines waiting; the oldest is dropped when full
   std::size_t status_per_poll = 4;     // at most this many STATUSTEXT frames per poll()
   std::size_t command_queue = 8;       // COMMAND_LONG events waiting; the oldest is dropped
+
+  // COMMAND_LONG is taken from the autopilot (target_sysid/compid) and from these systems only.
+  std::vector<std::uint8_t> gcs_sysids = {255};
+
+  // MAVLink 2 signing; no key = off. With a key every frame out is signed with signing_link_id
+  // and every frame in is verified: unsigned (unless accept_unsigned), wrongly signed and
+  // replayed or stale frames are counted by reason and dropped before they are looked at.
+  std::optional<mavlink::SigningKey> signing_key;
+  std::uint8_t signing_link_id = 0;
+  bool accept_unsigned = false;  // a migration aid: unsigned frames pass (counted), bad ones do not
+  // The signing clock at the link's first call, in 10 µs ticks since 2015 (the caller reads the
+  // wall clock once; the link advances it with the steady time it is given).
+  std::uint64_t signing_start_timestamp = 0;
+
+  // Pose checks. A pose whose autopilot stamp is older than the last accepted one of its source
+  // is refused, and so is one farther from the last accepted pose than
+  // max_pose_jump_m + max_pose_speed_mps × (local time since that pose): an estimator glitch
+  // rather than flight. The allowance grows with the gap, so after a real jump (an estimator
+  // reset) the stream is taken again within (jump - max_pose_jump_m) / max_pose_speed_mps s, and
+  // at once when ODOMETRY's reset_counter changes. After pose_timeout_s without a pose the stamp
+  // order starts afresh (an autopilot reboot restarts its clock).
+  double max_pose_jump_m = 2.0;
+  double max_pose_speed_mps = 10.0;
+  // Once a pose was accepted, this long without one holds the vehicle (goals paused) until poses
+  // return.
+  double pose_timeout_s = 0.5;
+  // The sensor places its data with the autopilot's pose: no goal goes out before a first pose.
+  // Off for the built-in simulator, which has poses of its own.
+  bool require_pose = false;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.
@@ -51,7 +82,17 @@ struct VehiclePose {
   PoseSource source = PoseSource::kLocalPositionNed;
   TimePoint received{};          // local time of the datagram it came in
   std::uint64_t fc_time_us = 0;  // the autopilot's stamp (time_usec, or time_boot_ms × 1000)
+  std::uint8_t reset_counter = 0;  // ODOMETRY's estimator reset count (0 for LOCAL_POSITION_NED)
 };
+
+// Why goals are not streamed; kNone while they are.
+enum class HoldReason : std::uint8_t {
+  kNone,
+  kNoFc,          // no HEARTBEAT from the autopilot yet, or none for heartbeat_timeout_s
+  kPoseLost,      // poses stopped for pose_timeout_s after there had been one
+  kWaitingForPose,  // require_pose and no pose yet
+};
+const char* toString(HoldReason reason) noexcept;
 
 // Where the setpoint stream is sending the vehicle, in ENU.
 struct Target {
@@ -73,6 +114,9 @@ struct CommandEvent {
 struct FcLinkCounters {
   mavlink::ParseCounters parse;      // datagrams, decoded frames, rejections by reason
   std::uint64_t foreign_frames = 0;  // decoded but neither from the FC nor a command for us
+  mavlink::SigningCounters signing;  // verdicts on frames in (all kAccepted when signing is off)
+  std::uint64_t unsigned_accepted = 0;  // accept_unsigned let an unsigned frame through
+  std::uint64_t signing_failures = 0;   // a frame out that could not be signed (not sent)
   std::uint64_t fc_heartbeats = 0;
   std::uint64_t poses = 0;             // accepted ODOMETRY / LOCAL_POSITION_NED
   std::uint64_t poses_superseded = 0;  // LOCAL_POSITION_NED ignored while ODOMETRY streams
@@ -81,6 +125,13 @@ struct FcLinkCounters {
   std::uint64_t odometry_bad_frame = 0;        // ODOMETRY in a frame_id we cannot convert
   std::uint64_t commands = 0;
   std::uint64_t commands_dropped = 0;  // queue full, oldest dropped
+  std::uint64_t commands_rejected_source = 0;  // for us, but neither from the FC nor a GCS
+  std::uint64_t poses_rejected_time = 0;   // autopilot stamp older than the last accepted
+  std::uint64_t poses_rejected_jump = 0;   // farther from the last pose than physically possible
+  std::uint64_t pose_losses = 0;           // times the pose stream stopped (hold engaged)
+  std::uint64_t fc_losses = 0;             // times the autopilot's HEARTBEAT stopped
+  std::uint64_t setpoints_held = 0;        // setpoints sent as a hold while goals were paused
+  std::uint64_t setpoints_rejected_nonfinite = 0;  // a setpoint that would carry NaN/inf: not sent
   std::uint64_t goals_rejected_nonfinite = 0;
   std::uint64_t status_dropped = 0;  // queue full, oldest dropped
   std::uint64_t heartbeats_out = 0;
@@ -94,6 +145,7 @@ struct OutgoingFrame {
   mavlink::FrameBuffer bytes{};
   std::size_t size = 0;
   std::uint32_t msgid = 0;
+  bool carries_goal = false;  // a setpoint streaming the goal (not a hold)
   std::span<const std::uint8_t> view() const noexcept { return {bytes.data(), size}; }
 };
 
@@ -135,15 +187,27 @@ class FcLink {
   const std::optional<mavlink::Heartbeat>& fcHeartbeat() const noexcept { return fc_heartbeat_; }
   // True while the FC's last HEARTBEAT is at most heartbeat_timeout_s old.
   bool fcAlive(TimePoint now) const noexcept;
+  // Why goals were held at the last poll() (kNone: streaming the goal).
+  HoldReason holdReason() const noexcept { return hold_reason_; }
+  bool signingEnabled() const noexcept { return verifier_.enabled(); }
   FcLinkCounters counters() const noexcept;
   const FcLinkConfig& config() const noexcept { return config_; }
 
  private:
   void handleFrame(const mavlink::Frame& frame, TimePoint now);
+  bool admit(const mavlink::Frame& frame, TimePoint now);
+  bool commandSourceAllowed(std::uint8_t sysid, std::uint8_t compid) const noexcept;
+  bool poseAcceptable(const VehiclePose& p);
+  void acceptPose(const VehiclePose& p);
+  void updateHold(TimePoint now);
+  std::uint64_t signingNow(TimePoint now) const noexcept;
+  // Encodes (and signs) one frame into out_; false, with nothing added, if it cannot be signed.
+  template <class Msg>
+  bool emit(const Msg& msg, TimePoint now);
   void onOdometry(const mavlink::Odometry& m, TimePoint now);
   void onLocalPosition(const mavlink::LocalPositionNed& m, TimePoint now);
   void onAttitude(const mavlink::Attitude& m);
-  void emitHeartbeat();
+  void emitHeartbeat(TimePoint now);
   void emitSetpoint(TimePoint now);
   static bool due(std::optional<TimePoint>& next, TimePoint now, std::chrono::nanoseconds period);
 
@@ -164,6 +228,18 @@ class FcLink {
   std::optional<double> attitude_yaw_enu_;
   std::optional<Target> goal_;
   std::optional<Target> hold_;
+  std::optional<Target> paused_hold_;  // where the vehicle holds while goals are paused
+  HoldReason hold_reason_ = HoldReason::kNone;
+  bool had_pose_ = false;
+  bool fc_was_alive_ = false;
+  bool pose_lost_ = false;
+  std::optional<TimePoint> last_pose_;  // local time of the last accepted pose
+  std::optional<VehiclePose> last_odometry_pose_;  // the stamp order is kept per source
+  std::optional<VehiclePose> last_local_position_pose_;
+  std::array<bool, 256> gcs_{};  // gcs_sysids as a lookup table
+
+  mavlink::SignatureVerifier verifier_;  // disabled without a key
+  std::optional<mavlink::LinkSigner> signer_;
 
   BoundedQueue<mavlink::StatusText> status_;
   BoundedQueue<CommandEvent> commands_;
