@@ -6,7 +6,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # control socket. A library of its own so that the topex command (ctl) can speak the protocol
 # without the pipelines.
 topex_add_library(topex_control
-  SOURCES operator_control.cpp
+  SOURCES operator_control.cpp control_socket.cpp
   PUBLIC_DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt)
 

@@ -28,3 +28,6 @@ topex_add_test(test_daemon_staged_pipeline SOURCES test_staged_pipeline.cpp DEPS
 # The operator's controls: the command state machine, COMMAND_LONG and COMMAND_ACK.
 topex_add_test(test_daemon_operator_control SOURCES test_daemon_operator_control.cpp
   DEPS topex_control)
+# The control socket on a real Unix socket in a temporary directory.
+topex_add_test(test_daemon_control_socket SOURCES test_daemon_control_socket.cpp
+  DEPS topex_control)
