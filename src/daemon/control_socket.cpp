@@ -320,7 +320,8 @@ ControlSocket::ControlSocket(const ControlSocketParams& params)
 
   listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (listen_fd_ < 0) {
-    throw ControlSocketError(fmt::format("control socket {}: socket(): {}", path_, errnoText(errno)));
+    throw ControlSocketError(
+        fmt::format("control socket {}: socket(): {}", path_, errnoText(errno)));
   }
   auto fail = [&](const char* what) {
     const int e = errno;
@@ -430,6 +431,9 @@ void ControlSocket::acceptAll(TimePoint now) {
 void ControlSocket::readClient(Client& c, TimePoint now, std::vector<ControlRequest>& requests) {
   // Bounded work per poll: a client that streams without end gets its share, then waits.
   const std::size_t budget = 4 * params_.max_request_bytes;
+  auto tooLarge = [&] {
+    return fmt::format("request too large (at most {} bytes)", params_.max_request_bytes);
+  };
   std::size_t taken = 0;
   char buf[4096];
   while (!c.closing && !c.dead && !c.read_closed && taken < budget) {
@@ -451,15 +455,14 @@ void ControlSocket::readClient(Client& c, TimePoint now, std::vector<ControlRequ
     }
 
     std::size_t start = 0;
-    for (std::size_t nl = c.in.find('\n'); nl != std::string::npos && !c.closing;
+    for (std::size_t nl = c.in.find('\n'); nl != std::string::npos && !c.closing && !c.dead;
          nl = c.in.find('\n', start)) {
       std::string_view line(c.in.data() + start, nl - start);
       start = nl + 1;
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       if (line.size() > params_.max_request_bytes) {
         ++counters_.oversize;
-        queue(c, makeErrorReply(
-                     fmt::format("request too large (at most {} bytes)", params_.max_request_bytes)));
+        queue(c, makeErrorReply(tooLarge()));
         c.closing = true;
         break;
       }
@@ -477,8 +480,7 @@ void ControlSocket::readClient(Client& c, TimePoint now, std::vector<ControlRequ
     c.in.erase(0, start);
     if (!c.closing && c.in.size() > params_.max_request_bytes) {
       ++counters_.oversize;
-      queue(c, makeErrorReply(
-                   fmt::format("request too large (at most {} bytes)", params_.max_request_bytes)));
+      queue(c, makeErrorReply(tooLarge()));
       c.closing = true;
     }
     if (c.closing) c.in.clear();

@@ -289,11 +289,13 @@ std::string formatStatus(const OperatorStatus& s) {
     state += fmt::format(" ({})", toString(s.home_reason));
   }
   line("state", state);
-  line("planner", s.planner_status.empty() ? "-"
-                  : s.planner_mode.empty() ? s.planner_status
-                                           : fmt::format("{}, {}", s.planner_status, s.planner_mode));
+  std::string planner = s.planner_status.empty() ? std::string("-") : s.planner_status;
+  if (!s.planner_status.empty() && !s.planner_mode.empty()) planner += ", " + s.planner_mode;
+  line("planner", planner);
   std::string pose = vec(s.position);
-  if (s.position && s.yaw) pose += fmt::format(" m ENU, yaw {:.0f} deg", *s.yaw * 180.0 / std::numbers::pi);
+  if (s.position && s.yaw) {
+    pose += fmt::format(" m ENU, yaw {:.0f} deg", *s.yaw * 180.0 / std::numbers::pi);
+  }
   line("position", pose);
   line("home", vec(s.home));
   line("goal", s.goal ? vec(s.goal) : std::string("none"));
@@ -305,7 +307,9 @@ std::string formatStatus(const OperatorStatus& s) {
   if (s.graph_edges >= 0) graph += fmt::format(", {} edges", s.graph_edges);
   line("graph", graph);
   std::string time = fmt::format("{:.0f} s", s.mission_time_s);
-  if (s.budget_remaining_s) time += fmt::format(" ({:.0f} s of budget left)", *s.budget_remaining_s);
+  if (s.budget_remaining_s) {
+    time += fmt::format(" ({:.0f} s of budget left)", *s.budget_remaining_s);
+  }
   line("mission time", time);
   line("battery", s.battery_percent ? fmt::format("{} %", *s.battery_percent) : "unknown");
   line("autopilot", s.fc_alive ? "alive" : "not heard");

@@ -286,7 +286,8 @@ TEST(ControlSocket, GroupModeIsGroupReadableAndChgrpd) {
 
 TEST(ControlSocket, UnknownGroupIsAStartUpError) {
   TempDir dir;
-  EXPECT_THROW(ControlSocket(at(dir.file("u.sock"), [](auto& p) { p.group = "no-such-group-topex"; })),
+  auto unknown = [](auto& p) { p.group = "no-such-group-topex"; };
+  EXPECT_THROW(ControlSocket(at(dir.file("u.sock"), unknown)),
                ControlSocketError);
   EXPECT_FALSE(fs::exists(dir.file("u.sock")));
 }
@@ -379,7 +380,9 @@ TEST(ControlSocket, SeveralRequestsOnOneConnectionAndAHalfClose) {
   // The peer's half-close does not drop it while answers are owed.
   socket.poll(OperatorClock::now());
   EXPECT_EQ(socket.clients(), 1U);
-  for (const ControlRequest& r : got) socket.answer(r, control.handle(r.command, OperatorClock::now()));
+  for (const ControlRequest& r : got) {
+    socket.answer(r, control.handle(r.command, OperatorClock::now()));
+  }
   EXPECT_EQ(Json::parse(client.readLine(socket))["state"], "exploring");
   const Json second = Json::parse(client.readLine(socket));
   EXPECT_EQ(second["state"], "paused");

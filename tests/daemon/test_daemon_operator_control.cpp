@@ -301,7 +301,8 @@ TEST(OperatorControl, ValidateNamesTheField) {
     return std::string();
   };
   EXPECT_EQ(message({}), "");
-  EXPECT_NE(message({.mission_time_budget_s = -1}).find("mission_time_budget_s"), std::string::npos);
+  EXPECT_NE(message({.mission_time_budget_s = -1}).find("mission_time_budget_s"),
+            std::string::npos);
   EXPECT_NE(message({.battery_return_percent = 101}).find("battery_return_percent"),
             std::string::npos);
   EXPECT_NE(message({.home_reached_distance = 0}).find("home_reached_distance"), std::string::npos);

@@ -68,8 +68,8 @@ void validate(const OperatorParams& params);
 
 // MAV_RESULT values used in COMMAND_ACK.
 inline constexpr std::uint8_t kMavResultAccepted = 0;
-inline constexpr std::uint8_t kMavResultTemporarilyRejected = 1;  // wrong state: may work later
-inline constexpr std::uint8_t kMavResultDenied = 2;               // will not work (stopped, battery)
+inline constexpr std::uint8_t kMavResultTemporarilyRejected = 1;  // wrong state, may work later
+inline constexpr std::uint8_t kMavResultDenied = 2;  // will not work (stopped, battery)
 inline constexpr std::uint8_t kMavResultUnsupported = 3;
 inline constexpr std::uint8_t kMavResultFailed = 4;
 
@@ -166,7 +166,9 @@ CommandResult handleCommandLong(OperatorControl& control, const mavlink::Command
 
 // The COMMAND_ACK answering `event`, addressed back to its sender.
 mavlink::CommandAck makeCommandAck(const fc::CommandEvent& event, const CommandResult& result);
-// Encodes that COMMAND_ACK with `sender`'s next sequence number; returns the frame size.
+// Encodes that COMMAND_ACK, unsigned, with `sender`'s next sequence number; returns the frame
+// size. On a link that signs its frames (FcLinkConfig::signing_key), or to keep one sequence per
+// component, the ACK from makeCommandAck() belongs in the link's own output instead.
 std::size_t encodeCommandAck(const fc::CommandEvent& event, const CommandResult& result,
                              mavlink::Sender& sender, mavlink::FrameBuffer& out) noexcept;
 
