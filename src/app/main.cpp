@@ -1,6 +1,7 @@
 // topex: the command-line front end: simulated missions, the exploration benchmark, the worlds.
 
 #include "bench_command.hpp"
+#include "ctl_command.hpp"
 #include "sim_command.hpp"
 
 #include <CLI/CLI.hpp>
@@ -14,6 +15,8 @@ int main(int argc, char** argv) {
   topex::BenchOptions bench;
   topex::addBenchCommand(app, bench);
   topex::addWorldsCommand(app);
+  topex::CtlOptions ctl;
+  topex::addCtlCommand(app, ctl);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -27,5 +30,6 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("sim")) return topex::runSim(sim);
   if (app.got_subcommand("bench")) return topex::runBench(bench);
   if (app.got_subcommand("worlds")) return topex::runWorlds();
+  if (app.got_subcommand("ctl")) return topex::runCtl(ctl);
   return 2;
 }
