@@ -57,7 +57,43 @@ void readFc(Reader r, FcSettings& f) {
   r.real("poll_interval_ms", f.poll_interval_ms, 0.1, 100.0);
   r.real("status_period_s", f.status_period_s, 0.5, 3600.0);
   r.real("log_period_s", f.log_period_s, 0.1, 3600.0);
+  r.text("signing_key", f.signing_key);
+  r.integer("signing_link_id", f.signing_link_id, 0, 255);
+  r.boolean("accept_unsigned", f.accept_unsigned);
+  r.ignore("gcs_sysids");  // a list: readGcsSysids
+  r.real("pose_timeout_s", f.pose_timeout_s, 0.01, 3600.0);
+  r.real("max_pose_jump_m", f.max_pose_jump_m, 0.01, 1000.0);
+  r.real("max_pose_speed_mps", f.max_pose_speed_mps, 0.0, 1000.0);
   r.finish();
+}
+
+// daemon.fc.gcs_sysids, a list the section reader has no accessor for: [255] or [255, 250].
+void readGcsSysids(const YAML::Node& fc, const std::string& origin, FcSettings& f) {
+  if (!fc || !fc.IsMap() || !fc["gcs_sysids"]) return;
+  const YAML::Node list = fc["gcs_sysids"];
+  auto fail = [&](const std::string& why) {
+    throw DaemonConfigError(origin + ": daemon.fc.gcs_sysids: " + why);
+  };
+  if (list.IsNull()) {
+    f.gcs_sysids.clear();
+    return;
+  }
+  if (!list.IsSequence()) fail("expected a list of system ids, e.g. [255]");
+  f.gcs_sysids.clear();
+  for (const YAML::Node& item : list) {
+    double x = -1.0;
+    if (item.IsScalar()) {
+      try {
+        x = item.as<double>();
+      } catch (const YAML::Exception&) {
+        fail("expected system ids, got '" + item.as<std::string>() + "'");
+      }
+    }
+    if (!(x >= 1.0 && x <= 255.0) || x != std::floor(x)) {
+      fail("each entry must be a system id in [1, 255]");
+    }
+    f.gcs_sysids.push_back(static_cast<int>(x));
+  }
 }
 
 void readDaemon(Reader r, DaemonConfig& c) {
@@ -104,6 +140,7 @@ DaemonConfig fromRoot(const YAML::Node& root, const std::string& origin) {
   DaemonConfig c;
   if (root && root.IsMap() && root["daemon"]) {
     readDaemon(Reader(root["daemon"], "daemon", origin), c);
+    readGcsSysids(root["daemon"]["fc"], origin, c.fc);
   }
   validate(c, origin);
   return c;

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -22,7 +23,8 @@ rt::Duration fromSeconds(double s) {
   return std::chrono::duration_cast<rt::Duration>(std::chrono::duration<double>(s));
 }
 
-fc::FcLinkConfig linkConfig(const FcSettings& f) {
+fc::FcLinkConfig linkConfig(const DaemonConfig& daemon) {
+  const FcSettings& f = daemon.fc;
   fc::FcLinkConfig c;
   c.sysid = static_cast<std::uint8_t>(f.sysid);
   c.compid = static_cast<std::uint8_t>(f.compid);
@@ -31,6 +33,26 @@ fc::FcLinkConfig linkConfig(const FcSettings& f) {
   c.setpoint_rate_hz = f.setpoint_rate_hz;
   c.heartbeat_rate_hz = f.heartbeat_rate_hz;
   c.heartbeat_timeout_s = f.heartbeat_timeout_s;
+  c.gcs_sysids.assign(f.gcs_sysids.begin(), f.gcs_sysids.end());
+  c.pose_timeout_s = f.pose_timeout_s;
+  c.max_pose_jump_m = f.max_pose_jump_m;
+  c.max_pose_speed_mps = f.max_pose_speed_mps;
+  // The VLP-16 places its scans with the autopilot's pose: no goal before there is one. The
+  // built-in simulator flies its own vehicle.
+  c.require_pose = daemon.sensor == "vlp16";
+  if (!f.signing_key.empty()) {
+    try {
+      c.signing_key = mav::loadSigningKey(f.signing_key);
+    } catch (const mav::SigningKeyError& e) {
+      throw std::runtime_error(std::string("daemon.fc.signing_key: ") + e.what());
+    }
+    c.signing_link_id = static_cast<std::uint8_t>(f.signing_link_id);
+    c.accept_unsigned = f.accept_unsigned;
+    // The spec's clock: 10 µs ticks since 2015, read once; the link advances it on steady time.
+    const auto unix_us = std::chrono::duration_cast<std::chrono::microseconds>(
+        std::chrono::system_clock::now().time_since_epoch());
+    c.signing_start_timestamp = mav::signingTimestampFromUnixMicros(unix_us.count());
+  }
   return c;
 }
 
@@ -58,7 +80,7 @@ FcLinkThread::FcLinkThread(const DaemonConfig& config, const rt::Clock& clock,
       stage_(monitor.stage("fc_link")),
       pipeline_(pipeline),
       logger_(std::move(logger)),
-      link_(linkConfig(config.fc)),
+      link_(linkConfig(config)),
       socket_(config.fc.bind),
       destination_(fc::resolve(config.fc.send)),
       buffer_(mav::kMaxDatagramLen) {}
@@ -155,7 +177,7 @@ void FcLinkThread::send(rt::TimePoint now) {
     switch (f.msgid) {
       case mav::SetPositionTargetLocalNed::kMsgId: {
         setpoints_out_.fetch_add(1, std::memory_order_relaxed);
-        if (pending_) {
+        if (pending_ && f.carries_goal) {
           // The first setpoint that carries a plan closes its end-to-end measurement.
           const rt::TimePoint sent = clock_.now();
           monitor_.record_end_to_end(pending_origin_, sent);
@@ -177,10 +199,25 @@ void FcLinkThread::housekeeping(rt::TimePoint now) {
     if (alive) {
       logger_->info("fc link: autopilot heartbeat from sysid {}", config_.fc.target_sysid);
     } else {
-      logger_->warn("fc link: autopilot heartbeat lost ({} s without one)",
+      logger_->warn("fc link: autopilot heartbeat lost ({} s without one), holding",
                     config_.fc.heartbeat_timeout_s);
     }
     fc_was_alive_ = alive;
+  }
+  const fc::HoldReason hold = link_.holdReason();
+  if (hold != last_hold_) {
+    if (hold == fc::HoldReason::kPoseLost) {
+      logger_->warn("fc link: no pose from the autopilot for {} s, holding at the last good one",
+                    config_.fc.pose_timeout_s);
+    } else if (hold == fc::HoldReason::kWaitingForPose) {
+      logger_->info("fc link: waiting for the autopilot's first pose before streaming goals");
+    } else if (hold == fc::HoldReason::kNoFc && !holds_reported_) {
+      logger_->info("fc link: waiting for the autopilot's heartbeat before streaming goals");
+    } else if (hold == fc::HoldReason::kNone && holds_reported_) {
+      logger_->info("fc link: streaming goals");
+    }
+    holds_reported_ = true;
+    last_hold_ = hold;
   }
   if (now >= next_status_) {
     next_status_ = now + fromSeconds(config_.fc.status_period_s);
@@ -209,6 +246,27 @@ void FcLinkThread::housekeeping(rt::TimePoint now) {
                     truncated_ ? fmt::format(", truncated datagrams {}", truncated_) : "");
       rejected_logged_ = rejected;
     }
+    // Frames that decoded but were not acted on: failed signing, commands from unlisted
+    // systems, poses that went back in time or jumped.
+    const std::uint64_t refused = c.signing.rejectedTotal() + c.commands_rejected_source +
+                                  c.poses_rejected_time + c.poses_rejected_jump;
+    if (refused > refused_logged_) {
+      std::string reasons;
+      for (std::size_t i = 1; i < mav::kSignatureCheckCount; ++i) {
+        const auto check = static_cast<mav::SignatureCheck>(i);
+        if (c.signing.count(check) == 0) continue;
+        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", mav::toString(check),
+                               c.signing.count(check));
+      }
+      for (const auto& [name, n] : {std::pair{"command_source", c.commands_rejected_source},
+                                    std::pair{"pose_time", c.poses_rejected_time},
+                                    std::pair{"pose_jump", c.poses_rejected_jump}}) {
+        if (n > 0) reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", name, n);
+      }
+      logger_->warn("fc link: {} frames refused in the last {:.0f} s ({} total: {})",
+                    refused - refused_logged_, config_.fc.log_period_s, refused, reasons);
+      refused_logged_ = refused;
+    }
   }
 }
 
@@ -232,6 +290,8 @@ FcThreadStats FcLinkThread::stats() const {
     s.fc_pose = link_.pose();
     s.fc_alive = link_.fcAlive(clock_.now());
     s.target = link_.target();
+    s.signing = link_.signingEnabled();
+    s.hold = link_.holdReason();
   }
   return s;
 }

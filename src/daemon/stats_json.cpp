@@ -1,6 +1,7 @@
 #include "topex/daemon/stats_json.hpp"
 
 #include "topex/mavlink/frame.hpp"
+#include "topex/mavlink/signing.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -77,6 +78,27 @@ nlohmann::json makeStats(const StatsInputs& in) {
       reasons[mavlink::toString(static_cast<mavlink::RejectReason>(i))] = c.parse.rejected[i];
     }
     fcj["rejected_by_reason"] = reasons;
+    nlohmann::json signing = {{"enabled", in.fc.signing},
+                              {"unsigned_accepted", c.unsigned_accepted},
+                              {"sign_failures", c.signing_failures}};
+    for (std::size_t i = 0; i < mavlink::kSignatureCheckCount; ++i) {
+      const auto check = static_cast<mavlink::SignatureCheck>(i);
+      signing[mavlink::toString(check)] = c.signing.count(check);
+    }
+    fcj["signing"] = signing;
+    fcj["commands_rejected_source"] = c.commands_rejected_source;
+    fcj["commands_dropped"] = c.commands_dropped;
+    fcj["poses_rejected"] = {{"nonfinite", c.poses_rejected_nonfinite},
+                             {"time", c.poses_rejected_time},
+                             {"jump", c.poses_rejected_jump},
+                             {"odometry_frame", c.odometry_bad_frame}};
+    fcj["goals_rejected_nonfinite"] = c.goals_rejected_nonfinite;
+    fcj["setpoints_rejected_nonfinite"] = c.setpoints_rejected_nonfinite;
+    fcj["setpoints_held"] = c.setpoints_held;
+    fcj["setpoints_skipped_no_pose"] = c.setpoints_skipped_no_pose;
+    fcj["pose_losses"] = c.pose_losses;
+    fcj["fc_losses"] = c.fc_losses;
+    fcj["hold_reason"] = fc::toString(in.fc.hold);
   }
   fcj["pose"] = in.fc.fc_pose ? nlohmann::json{{"position_enu", vec(in.fc.fc_pose->position_enu)},
                                                {"yaw_enu", in.fc.fc_pose->yaw_enu}}

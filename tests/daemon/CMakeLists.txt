@@ -31,3 +31,10 @@ topex_add_test(test_daemon_operator_control SOURCES test_daemon_operator_control
 # The control socket on a real Unix socket in a temporary directory.
 topex_add_test(test_daemon_control_socket SOURCES test_daemon_control_socket.cpp
   DEPS topex_control)
+
+# MAVLink signing end to end against node-mavlink (the node runs skip without node).
+topex_add_test(test_daemon_fc_signing SERIAL SOURCES test_daemon_fc_signing.cpp
+  DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_fc_signing PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
+  TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
+add_dependencies(test_daemon_fc_signing topexd)

@@ -50,8 +50,9 @@ struct Seen {
   int noise_sent = 0;  // hostile datagrams sent
 };
 
-// Receives until the daemon exits (or `limit`), answering as the autopilot: HEARTBEAT and a
-// LOCAL_POSITION_NED twice a second, and one garbage datagram.
+// Receives until the daemon exits (or `limit`), answering as the autopilot: HEARTBEAT twice a
+// second, LOCAL_POSITION_NED ten times (a pose stream slower than the daemon's 0.5 s pose timeout
+// would make it hold), and garbage.
 Seen playAutopilot(fc::UdpSocket& socket, Subprocess& daemon, std::chrono::seconds limit,
                    bool stop_after_first_setpoint = false) {
   Seen seen;
@@ -63,6 +64,7 @@ Seen playAutopilot(fc::UdpSocket& socket, Subprocess& daemon, std::chrono::secon
   std::vector<std::uint8_t> noise;
   const auto begin = Clock::now();
   auto next_reply = begin;
+  auto next_pose = begin;
   while (Clock::now() - begin < limit) {
     if (daemon.wait(std::chrono::milliseconds(0))) break;
     const fc::RecvResult r = socket.tryRecv(buf);
@@ -88,15 +90,19 @@ Seen playAutopilot(fc::UdpSocket& socket, Subprocess& daemon, std::chrono::secon
       if (stop_after_first_setpoint && !seen.setpoints.empty()) break;
       continue;
     }
+    if (daemon_address && Clock::now() >= next_pose) {
+      next_pose = Clock::now() + std::chrono::milliseconds(100);
+      mav::FrameBuffer frame{};
+      mav::LocalPositionNed pos{1000, 1.0f, 2.0f, -3.0f, 0, 0, 0};
+      const std::size_t n = autopilot.encode(pos, frame);
+      (void)socket.sendTo(std::span<const std::uint8_t>(frame.data(), n), *daemon_address);
+    }
     if (daemon_address && Clock::now() >= next_reply) {
       next_reply = Clock::now() + std::chrono::milliseconds(500);
       mav::FrameBuffer frame{};
       mav::Heartbeat hb{393216, mav::kMavTypeQuadrotor, mav::kMavAutopilotPx4, 129,
                         mav::kMavStateActive, 3};
-      std::size_t n = autopilot.encode(hb, frame);
-      (void)socket.sendTo(std::span<const std::uint8_t>(frame.data(), n), *daemon_address);
-      mav::LocalPositionNed pos{1000, 1.0f, 2.0f, -3.0f, 0, 0, 0};
-      n = autopilot.encode(pos, frame);
+      const std::size_t n = autopilot.encode(hb, frame);
       (void)socket.sendTo(std::span<const std::uint8_t>(frame.data(), n), *daemon_address);
       // Hostile input: a truncated HEARTBEAT once, then with each reply a batch of random
       // datagrams of random sizes, half starting with the v2 magic byte (batches, so that the
@@ -196,6 +202,8 @@ TEST(DaemonRun, StreamsToTheAutopilotAndWritesStats) {
       << "hostile datagrams were not all counted";
   EXPECT_GE(s["datagrams"]["out"].get<std::size_t>(), seen.setpoints.size());
   EXPECT_GE(s["fc"]["heartbeats_in"].get<int>(), 1);
+  EXPECT_EQ(s["fc"]["pose_losses"].get<int>(), 0) << "the 10 Hz pose stream never stopped";
+  EXPECT_EQ(s["fc"]["fc_losses"].get<int>(), 0);
   ASSERT_FALSE(s["fc"]["pose"].is_null());
   // LOCAL_POSITION_NED (1, 2, -3) north-east-down is (2, 1, 3) east-north-up.
   EXPECT_NEAR(s["fc"]["pose"]["position_enu"][0].get<double>(), 2.0, 1e-6);

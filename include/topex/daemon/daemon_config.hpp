@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace topex::daemon {
 
@@ -41,6 +42,15 @@ struct FcSettings {
   double poll_interval_ms = 2.0;         // longest sleep of the link thread between polls
   double status_period_s = 5.0;          // at most one deadline-miss STATUSTEXT per period
   double log_period_s = 5.0;             // at most one bad-input log line per period
+  // MAVLink 2 signing: the key file (64 hex digits, mode 0600 or 0400); empty = signing off.
+  // With a key every frame out is signed and every frame in must be, with the same key.
+  std::string signing_key;
+  int signing_link_id = 0;        // 0..255, our link id in each signature
+  bool accept_unsigned = false;   // with a key: let unsigned frames in too (migration only)
+  std::vector<int> gcs_sysids = {255};  // COMMAND_LONG from these systems and the autopilot only
+  double pose_timeout_s = 0.5;    // s without a pose (after a first one): hold until poses return
+  double max_pose_jump_m = 2.0;   // a pose this far from the last, plus the speed term, is refused
+  double max_pose_speed_mps = 10.0;  // the allowance grows this fast with the gap between poses
 };
 
 struct DaemonConfig {

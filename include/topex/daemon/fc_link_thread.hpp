@@ -38,13 +38,16 @@ struct FcThreadStats {
   std::optional<fc::VehiclePose> fc_pose;  // the pose the autopilot reported, if any
   bool fc_alive = false;
   std::optional<fc::Target> target;        // the last setpoint target
+  bool signing = false;                    // a signing key is configured
+  fc::HoldReason hold = fc::HoldReason::kNone;  // why goals were held at the end, if they were
 };
 
 // The thread that speaks MAVLink to the autopilot over UDP.
 class FcLinkThread {
  public:
-  // Binds the socket now, so address errors surface at start-up (fc::UdpError,
-  // fc::EndpointError). `monitor` must have a stage named "fc_link".
+  // Binds the socket and reads the signing key now, so address and key errors surface at
+  // start-up (fc::UdpError, fc::EndpointError, std::runtime_error naming daemon.fc.signing_key
+  // and the file). `monitor` must have a stage named "fc_link".
   FcLinkThread(const DaemonConfig& config, const rt::Clock& clock, rt::DeadlineMonitor& monitor,
                Pipeline& pipeline, std::shared_ptr<spdlog::logger> logger);
   ~FcLinkThread();
@@ -87,10 +90,13 @@ class FcLinkThread {
   rt::TimePoint pending_origin_{};
   PlannerStatus last_status_ = PlannerStatus::Starting;
   bool fc_was_alive_ = false;
+  fc::HoldReason last_hold_ = fc::HoldReason::kNone;
+  bool holds_reported_ = false;  // the first hold state has been logged
   rt::TimePoint next_status_{};
   rt::TimePoint next_log_{};
   std::uint64_t misses_reported_ = 0;
   std::uint64_t rejected_logged_ = 0;
+  std::uint64_t refused_logged_ = 0;
   std::uint64_t truncated_ = 0;
   std::uint64_t poses_published_ = 0;  // link_.counters().poses when the last pose was published
   rt::PolicyRing<fc::VehiclePose> poses_{128, rt::OverflowPolicy::DropOldest};
