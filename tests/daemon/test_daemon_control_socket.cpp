@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 #include <thread>
 
@@ -258,6 +259,41 @@ TEST(ControlProtocol, StatusFromJsonNamesTheBadField) {
   EXPECT_THROW(statusFromJson(j), std::invalid_argument);
 }
 
+TEST(ControlProtocol, GarbageNeverThrowsAndEveryAnswerIsJson) {
+  // Mutations of good requests and plain noise: parseRequest() answers each with a command or a
+  // reason, and the error answer (which echoes the id and part of the name) always serialises.
+  std::mt19937 rng(7);
+  const std::vector<std::string> seeds = {R"({"command":"pause","id":"x"})",
+                                          R"({"command":"status","id":12})", "{}", "[]", "\"\""};
+  int commands = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::string line = seeds[static_cast<std::size_t>(i) % seeds.size()];
+    const int edits = 1 + static_cast<int>(rng() % 6);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = line.empty() ? 0 : rng() % line.size();
+      const char c = static_cast<char>(rng() % 256);
+      switch (rng() % 3) {
+        case 0: line.insert(line.begin() + static_cast<long>(at), c); break;
+        case 1: if (!line.empty()) line[at] = c; break;
+        default: if (!line.empty()) line.erase(at, 1); break;
+      }
+    }
+    ParsedRequest r;
+    ASSERT_NO_THROW(r = parseRequest(line)) << line;
+    if (r.command) {
+      ++commands;
+      EXPECT_TRUE(r.error.empty());
+    } else {
+      EXPECT_FALSE(r.error.empty()) << line;
+      std::string dumped;
+      ASSERT_NO_THROW(dumped = makeErrorReply(r.error, r.id).dump(
+                          -1, ' ', false, nlohmann::json::error_handler_t::replace));
+      EXPECT_FALSE(Json::parse(dumped, nullptr, false).is_discarded());
+    }
+  }
+  EXPECT_GT(commands, 0);  // some mutations leave a valid request (a changed id, say)
+}
+
 // ---- A real socket ---------------------------------------------------------------------------
 
 TEST(ControlSocket, FileIsOwnerOnlyAndRemovedOnExit) {
@@ -479,6 +515,34 @@ TEST(ControlSocket, OwnCredentialsAreRead) {
   EXPECT_EQ(cred->uid, ::geteuid());
   EXPECT_EQ(cred->gid, ::getegid());
   EXPECT_EQ(cred->pid, ::getpid());
+}
+
+TEST(ControlSocket, NoiseOnTheWireIsAnsweredNotFatal) {
+  TempDir dir;
+  const std::string path = dir.file("noise.sock");
+  ControlSocket socket(at(path));
+  std::mt19937 rng(11);
+  for (int round = 0; round < 20; ++round) {
+    RawClient client(path);
+    ASSERT_TRUE(client.connected());
+    std::string noise(200 + rng() % 3000, '\0');
+    for (char& c : noise) c = static_cast<char>(rng() % 256);
+    client.send(noise);
+    for (int i = 0; i < 5; ++i) socket.poll(OperatorClock::now());
+  }
+  // Still serving.
+  RawClient client(path);
+  client.send("{\"command\":\"status\"}\n");
+  std::vector<ControlRequest> got;
+  for (int i = 0; i < 200 && got.empty(); ++i) {
+    got = socket.poll(OperatorClock::now());
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_EQ(got.size(), 1U);
+  socket.answer(got[0], CommandResult{});
+  const Json reply = Json::parse(client.readLine(socket));
+  EXPECT_EQ(reply["ok"], true);
+  EXPECT_GT(socket.counters().malformed + socket.counters().oversize, 0U);
 }
 
 TEST(ControlSocket, TooManyClientsAreTurnedAway) {
