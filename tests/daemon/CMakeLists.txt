@@ -38,3 +38,9 @@ topex_add_test(test_daemon_fc_signing SERIAL SOURCES test_daemon_fc_signing.cpp
 target_compile_definitions(test_daemon_fc_signing PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
   TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
 add_dependencies(test_daemon_fc_signing topexd)
+topex_add_test(test_daemon_fc_config SOURCES test_daemon_fc_config.cpp DEPS topex_daemon)
+# Pose and autopilot loss end to end: this test plays an autopilot that goes quiet.
+topex_add_test(test_daemon_fc_hold SERIAL SOURCES test_daemon_fc_hold.cpp
+  DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_fc_hold PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
+add_dependencies(test_daemon_fc_hold topexd)
