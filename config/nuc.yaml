@@ -27,6 +27,16 @@ daemon:
     poll_interval_ms: 2
     status_period_s: 5     # deadline-miss STATUSTEXT at most this often
     log_period_s: 5
+    gcs_sysids: [255]      # COMMAND_LONG only from these systems and the autopilot
+    pose_timeout_s: 0.5    # no pose this long (after a first one): hold at the last good pose
+    max_pose_jump_m: 2     # a pose farther than this + max_pose_speed_mps x gap from the last is refused
+    max_pose_speed_mps: 10
+    # MAVLink 2 signing, off without a key. The key file holds 64 hex digits and must be mode 0600
+    # or 0400 (openssl rand -hex 32 > mavlink.key; chmod 600 mavlink.key); the autopilot and the
+    # ground station need the same key.
+    # signing_key: /etc/topex/mavlink.key
+    # signing_link_id: 0
+    # accept_unsigned: false  # true lets unsigned frames in too: only while moving a fleet to signing
   end_to_end_budget_ms: 100  # scan sensor stamp -> setpoint on the wire
   pipeline: staged         # staged: a thread per stage (DESIGN.md); serial: one planning thread
   stages:
