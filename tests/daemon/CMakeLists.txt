@@ -44,3 +44,5 @@ topex_add_test(test_daemon_fc_hold SERIAL SOURCES test_daemon_fc_hold.cpp
   DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon_fc_hold PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
 add_dependencies(test_daemon_fc_hold topexd)
+# The link thread in-process on loopback: what takePose hands on.
+topex_add_test(test_daemon_fc_link_thread SOURCES test_daemon_fc_link_thread.cpp DEPS topex_daemon)
