@@ -236,22 +236,25 @@ void FcLink::onLocalPosition(const mav::LocalPositionNed& m, TimePoint now) {
 }
 
 bool FcLink::poseAcceptable(const VehiclePose& p) {
+  // Each source is checked against its own last pose: ODOMETRY and LOCAL_POSITION_NED may come
+  // from different estimators with their own clocks and origins, and a switch between them is
+  // not a glitch of either.
   const std::optional<VehiclePose>& same =
       p.source == PoseSource::kOdometry ? last_odometry_pose_ : last_local_position_pose_;
+  if (!same) return true;
   // After a pose loss the autopilot may have rebooted and restarted its clock.
-  const bool continuing =
-      last_pose_ && p.received - *last_pose_ <= secondsToNs(config_.pose_timeout_s);
-  if (same && continuing && p.fc_time_us < same->fc_time_us) {
+  const bool continuing = p.received - same->received <= secondsToNs(config_.pose_timeout_s);
+  if (continuing && p.fc_time_us < same->fc_time_us) {
     ++counters_.poses_rejected_time;
     return false;
   }
   const bool estimator_reset =
-      p.source == PoseSource::kOdometry && same && p.reset_counter != same->reset_counter;
-  if (pose_ && last_pose_ && !estimator_reset) {
-    const double gap_s = std::chrono::duration<double>(p.received - *last_pose_).count();
+      p.source == PoseSource::kOdometry && p.reset_counter != same->reset_counter;
+  if (!estimator_reset) {
+    const double gap_s = std::chrono::duration<double>(p.received - same->received).count();
     const double allowance =
         config_.max_pose_jump_m + config_.max_pose_speed_mps * std::max(0.0, gap_s);
-    if ((p.position_enu - pose_->position_enu).norm() > allowance) {
+    if ((p.position_enu - same->position_enu).norm() > allowance) {
       ++counters_.poses_rejected_jump;
       return false;
     }
@@ -306,6 +309,7 @@ void FcLink::sendStatus(std::uint8_t severity, std::string_view text) {
 std::optional<CommandEvent> FcLink::popCommand() { return commands_.pop(); }
 
 std::optional<Target> FcLink::target() const {
+  if (hold_reason_ != HoldReason::kNone) return paused_hold_;
   if (goal_) return goal_;
   if (hold_) return hold_;
   if (pose_) return Target{pose_->position_enu, pose_->yaw_enu, pose_->has_yaw, true};

@@ -343,6 +343,21 @@ TEST(FcLinkPoses, AnOdometryResetCounterChangeAllowsTheJump) {
   EXPECT_EQ(link.counters().poses_rejected_jump, 0u);
 }
 
+TEST(FcLinkPoses, EachSourceIsCheckedAgainstItsOwnLastPose) {
+  FcLink link;
+  Peer fc;
+  link.onDatagram(fc.frame(localPosition(0, 0, 0, 100)), kT0);
+  // ODOMETRY from an estimator with another origin (and clock) takes over: not a jump.
+  link.onDatagram(fc.frame(odometry(30, 0, 0, 5)), kT0 + 20ms);
+  EXPECT_EQ(link.pose()->source, PoseSource::kOdometry);
+  EXPECT_FLOAT_EQ(static_cast<float>(link.pose()->position_enu.y()), 30.0f);
+  // ... but within it a jump is one.
+  link.onDatagram(fc.frame(odometry(60, 0, 0, 6)), kT0 + 40ms);
+  EXPECT_FLOAT_EQ(static_cast<float>(link.pose()->position_enu.y()), 30.0f);
+  EXPECT_EQ(link.counters().poses_rejected_jump, 1u);
+  EXPECT_EQ(link.counters().poses_rejected_time, 0u);
+}
+
 TEST(FcLinkPoses, ARejectedPoseIsNeitherHeldNorCounted) {
   FcLink link;
   Peer fc;

@@ -52,10 +52,10 @@ struct FcLinkConfig {
   // wall clock once; the link advances it with the steady time it is given).
   std::uint64_t signing_start_timestamp = 0;
 
-  // Pose checks. A pose whose autopilot stamp is older than the last accepted one of its source
-  // is refused, and so is one farther from the last accepted pose than
-  // max_pose_jump_m + max_pose_speed_mps × (local time since that pose): an estimator glitch
-  // rather than flight. The allowance grows with the gap, so after a real jump (an estimator
+  // Pose checks, each source (ODOMETRY, LOCAL_POSITION_NED) against its own last accepted pose.
+  // A pose whose autopilot stamp is older is refused, and so is one farther from it than
+  // max_pose_jump_m + max_pose_speed_mps × (local time since it): an estimator glitch rather
+  // than flight. The allowance grows with the gap, so after a real jump (an estimator
   // reset) the stream is taken again within (jump - max_pose_jump_m) / max_pose_speed_mps s, and
   // at once when ODOMETRY's reset_counter changes. After pose_timeout_s without a pose the stamp
   // order starts afresh (an autopilot reboot restarts its clock).
@@ -181,7 +181,8 @@ class FcLink {
   std::optional<CommandEvent> popCommand();
 
   const std::optional<VehiclePose>& pose() const noexcept { return pose_; }
-  // The goal or the latched hold; nullopt while holding with no pose yet.
+  // The goal or the latched hold (the pause's hold while goals are held); nullopt while holding
+  // with no pose yet.
   std::optional<Target> target() const;
   std::optional<TimePoint> lastFcHeartbeat() const noexcept { return last_fc_heartbeat_; }
   const std::optional<mavlink::Heartbeat>& fcHeartbeat() const noexcept { return fc_heartbeat_; }
