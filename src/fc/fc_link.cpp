@@ -340,13 +340,11 @@ void FcLink::updateHold(TimePoint now) {
   }
   fc_was_alive_ = alive;
 
-  const bool pose_lost =
-      had_pose_ && now - *last_pose_ > secondsToNs(config_.pose_timeout_s);
-  const bool was_pose_lost = pose_lost_;
-  if (pose_lost && !was_pose_lost) {
+  const bool pose_lost = had_pose_ && now - *last_pose_ > secondsToNs(config_.pose_timeout_s);
+  if (pose_lost && !pose_lost_) {
     ++counters_.pose_losses;
     sendStatus(mav::kSeverityWarning, "topex: no pose from the autopilot, holding");
-  } else if (!pose_lost && was_pose_lost) {
+  } else if (!pose_lost && pose_lost_) {
     sendStatus(mav::kSeverityNotice, "topex: pose back");
   }
   pose_lost_ = pose_lost;
@@ -359,18 +357,14 @@ void FcLink::updateHold(TimePoint now) {
   } else if (config_.require_pose && !had_pose_) {
     reason = HoldReason::kWaitingForPose;
   }
-  if (reason != HoldReason::kNone && hold_reason_ == HoldReason::kNone) {
-    // Latched at the last good pose, so the hold does not follow a stale or absent stream.
-    paused_hold_.reset();
-    if (pose_) paused_hold_ = Target{pose_->position_enu, pose_->yaw_enu, pose_->has_yaw, true};
-  } else if (reason == HoldReason::kNone && hold_reason_ != HoldReason::kNone) {
-    paused_hold_.reset();
-    if (counters_.fc_losses + counters_.pose_losses > 0) {
+  if (reason == HoldReason::kNone) {
+    if (hold_reason_ != HoldReason::kNone && counters_.fc_losses + counters_.pose_losses > 0) {
       sendStatus(mav::kSeverityNotice, "topex: goals resumed");
     }
-  }
-  if (reason != HoldReason::kNone && !paused_hold_ && pose_) {
-    // The pause began before any pose (autopilot silent from the start): hold at the first.
+    paused_hold_.reset();
+  } else if (!paused_hold_ && pose_) {
+    // Latched at the last good pose when the pause begins (or at the first pose, when the
+    // autopilot was silent from the start), so the hold does not follow a stale stream.
     paused_hold_ = Target{pose_->position_enu, pose_->yaw_enu, pose_->has_yaw, true};
   }
   hold_reason_ = reason;
