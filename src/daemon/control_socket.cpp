@@ -396,7 +396,8 @@ void ControlSocket::flush(Client& c) {
 }
 
 void ControlSocket::acceptAll(TimePoint now) {
-  for (;;) {
+  constexpr int kAcceptsPerPoll = 64;  // a connection flood gets its share, then waits
+  for (int accepted = 0; accepted < kAcceptsPerPoll; ++accepted) {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) {
       if (errno == EINTR || errno == ECONNABORTED) continue;
@@ -573,6 +574,9 @@ Json sendControlRequest(const std::string& path, const Json& request, int timeou
   for (std::size_t sent = 0; sent < line.size();) {
     const ssize_t n = ::send(fd, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
     if (n < 0 && errno == EINTR) continue;
+    // The daemon may have answered and closed already (permission denied, too many clients):
+    // its answer is still there to read.
+    if (n < 0 && (errno == EPIPE || errno == ECONNRESET)) break;
     if (n <= 0) {
       throw ControlClientError(fmt::format("sending to {}: {}", path, errnoText(errno)));
     }
