@@ -197,7 +197,8 @@ int runDaemon(const DaemonOptions& options) {
   Pipeline& pipeline = *pipeline_owner;
   std::unique_ptr<FcLinkThread> link;
   try {
-    link = std::make_unique<FcLinkThread>(config, clock, monitor, pipeline, log.logger);
+    // The link learns the sensor kind a replay plays: a VLP-16 needs its poses from the start.
+    link = std::make_unique<FcLinkThread>(sensor_config, clock, monitor, pipeline, log.logger);
   } catch (const std::exception& e) {
     fmt::print(stderr, "topexd: flight-controller link (bind {}, send {}): {}\n", config.fc.bind,
                config.fc.send, e.what());

@@ -76,7 +76,20 @@ bool SerialPipeline::step() {
     return true;
   }
   const double t = std::chrono::duration<double>(current_.stamp - t0_).count();
-  const PlanOutput plan = explorer_.step(current_.scan, current_.pose, t);
+  PlanOutput plan = explorer_.step(current_.scan, current_.pose, t);
+  const bool toggled = home_.poll();
+  if (home_.active()) {
+    // The explorer keeps mapping; the way home replaces its goal.
+    const bool changed = home_.update(*explorer_.graph(), explorer_.map(), current_.pose.position,
+                                      current_.stamp);
+    home_.trim(current_.pose.position);
+    plan.path = home_.path();
+    plan.goal = home_.home();
+    plan.mode = "home";
+    plan.path_changed = changed || toggled;
+  } else if (toggled) {
+    plan.path_changed = true;  // back to exploring: the explorer's path again
+  }
   monitor_.record(stage_, start, clock_.now(), current_.stamp);
   scans_planned_.fetch_add(1, std::memory_order_relaxed);
   publish(plan, current_);

@@ -248,6 +248,8 @@ bool StagedPipeline::graphStep() {
 }
 
 bool StagedPipeline::planningStep() {
+  // A request to go home (or back to exploring) is planned on the next graph.
+  home_changed_ |= home_.poll();
   bool fresh_pose = false;
   if (poses_.try_pop(pose_)) {
     planner_.observe(pose_.pose.position);
@@ -265,6 +267,10 @@ bool StagedPipeline::planningStep() {
                    graph_message_.edits_applied);
     has_coverage_ = graph_message_.has_coverage;
     planner_.plan(pose_.pose.position, *graph_message_.map, replica_);
+    if (home_.active()) {
+      home_changed_ |= home_.update(replica_.graph(), *graph_message_.map, pose_.pose.position,
+                                    graph_message_.stamp);
+    }
     for (const GraphEdit& edit : replica_.outbox()) edits_.push(edit);
     if (!replica_.outbox().empty()) graph_bell_.ring();
     replica_.outbox().clear();
@@ -296,6 +302,17 @@ void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64
   plan.path = planner_.path();
   if (!plan.path.empty()) plan.goal = plan.path.back();
   plan.mode = planner_.mode();
+  if (home_.active()) {
+    // The planner keeps its goal for later; the way home is what the vehicle flies now.
+    home_.trim(pose.position);
+    plan.path = home_.path();
+    plan.goal = home_.home();
+    plan.mode = "home";
+    plan.path_changed = home_changed_;
+  } else if (home_changed_) {
+    plan.path_changed = true;  // back to exploring: the planner's path again
+  }
+  home_changed_ = false;
   if (plan.path_changed) ++path_version_;
 
   status_out_.store(static_cast<int>(plan.status), std::memory_order_relaxed);

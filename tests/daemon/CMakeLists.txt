@@ -33,3 +33,24 @@ target_compile_definitions(test_daemon_hil PRIVATE TOPEX_DAEMON_BINARY="$<TARGET
 add_dependencies(test_daemon_hil topexd topex)
 # The network sensor thread on loopback, fed by the protocol encoders and the VLP-16 emulator.
 topex_add_test(test_daemon_network_sensor SOURCES test_network_sensor.cpp DEPS topex_daemon topex_hil)
+# The operator's controls: the command state machine, COMMAND_LONG and COMMAND_ACK.
+topex_add_test(test_daemon_operator_control SOURCES test_daemon_operator_control.cpp
+  DEPS topex_control)
+# The control socket on a real Unix socket in a temporary directory.
+topex_add_test(test_daemon_control_socket SOURCES test_daemon_control_socket.cpp
+  DEPS topex_control)
+
+# MAVLink signing end to end against node-mavlink (the node runs skip without node).
+topex_add_test(test_daemon_fc_signing SERIAL SOURCES test_daemon_fc_signing.cpp
+  DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_fc_signing PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
+  TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
+add_dependencies(test_daemon_fc_signing topexd)
+topex_add_test(test_daemon_fc_config SOURCES test_daemon_fc_config.cpp DEPS topex_daemon)
+# Pose and autopilot loss end to end: this test plays an autopilot that goes quiet.
+topex_add_test(test_daemon_fc_hold SERIAL SOURCES test_daemon_fc_hold.cpp
+  DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_fc_hold PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
+add_dependencies(test_daemon_fc_hold topexd)
+# The link thread in-process on loopback: what takePose hands on.
+topex_add_test(test_daemon_fc_link_thread SOURCES test_daemon_fc_link_thread.cpp DEPS topex_daemon)

@@ -33,6 +33,7 @@ class CapturePipeline : public Pipeline {
     scans_.push_back(std::move(m));
     return true;
   }
+  void requestHome(const std::optional<Eigen::Vector3d>&) override {}
   bool latestPlan(PlanReader, PlanMessage&) override { return false; }
   PipelineStats stats() const override { return {}; }
   std::vector<ScanMessage> scans() const {

@@ -56,6 +56,9 @@ class Pipeline {
   virtual void stop() = 0;
   // From the sensor thread only. Never blocks; false when the edge refused it (counted).
   virtual bool pushScan(ScanMessage&& message) = 0;
+  // From one thread (the daemon's main loop): fly home to `home` over the topological graph
+  // instead of exploring, or (nullopt) explore again. Never blocks.
+  virtual void requestHome(const std::optional<Eigen::Vector3d>& home) = 0;
   // The newest plan for `reader` not yet taken, if any. Each reader from one thread only.
   virtual bool latestPlan(PlanReader reader, PlanMessage& out) = 0;
   // Any thread.

@@ -6,6 +6,7 @@
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/plan_edges.hpp"
+#include "topex/daemon/home_route.hpp"
 #include "topex/planning/explorer.hpp"
 #include "topex_rt/clock.hpp"
 #include "topex_rt/deadline_monitor.hpp"
@@ -34,6 +35,7 @@ class SerialPipeline final : public Pipeline {
   void stop() override;
   bool pushScan(ScanMessage&& message) override;
   bool latestPlan(PlanReader reader, PlanMessage& out) override;
+  void requestHome(const std::optional<Eigen::Vector3d>& home) override { home_.request(home); }
   PipelineStats stats() const override;
 
   // The planner, for reading its map and graph after stop().
@@ -53,6 +55,7 @@ class SerialPipeline final : public Pipeline {
   Explorer explorer_;
   rt::PolicyRing<ScanMessage> scans_;
   PlanEdges plans_;
+  HomeRoute home_;  // planning thread, but for request()
   rt::Doorbell bell_;
 
   // Planning thread only.

@@ -8,6 +8,7 @@
 #include "topex/daemon/graph_replica.hpp"
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/plan_edges.hpp"
+#include "topex/daemon/home_route.hpp"
 #include "topex/planning/coverage_sampler.hpp"
 #include "topex/planning/der_tracker.hpp"
 #include "topex/planning/explorer_params.hpp"
@@ -75,6 +76,7 @@ class StagedPipeline final : public Pipeline {
   void stop() override;
   bool pushScan(ScanMessage&& message) override;
   bool latestPlan(PlanReader reader, PlanMessage& out) override;
+  void requestHome(const std::optional<Eigen::Vector3d>& home) override { home_.request(home); }
   PipelineStats stats() const override;
 
   // After stop(): the stages' state, for tests and the stats.
@@ -111,6 +113,8 @@ class StagedPipeline final : public Pipeline {
   rt::PolicyRing<PoseMessage> poses_;        // ingest → planning
   rt::PolicyRing<GraphEdit> edits_;          // planning → graph (the planner's edits)
   PlanEdges plans_;
+  HomeRoute home_;  // planning thread, but for request()
+  bool home_changed_ = false;  // planning thread: the way home changed since the last plan
   rt::Doorbell ingest_bell_, polyhedron_bell_, der_bell_, graph_bell_, planning_bell_;
 
   // Ingest stage only.
