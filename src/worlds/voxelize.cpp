@@ -42,11 +42,12 @@ double triangleDistanceSq(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
 }
 
 // Cell range [lo, hi] (clamped to the grid) whose centres may lie in [min, max] along axis a.
+// Clamped in double before the conversion: geometry far outside given bounds does not fit an int.
 void cellRange(const VoxelWorld& world, int a, double min, double max, int& lo, int& hi) {
   const double res = world.resolution();
-  lo = std::max(0, static_cast<int>(std::ceil((min - world.origin()[a]) / res - 0.5)));
-  hi = std::min(world.dims()[a] - 1,
-                static_cast<int>(std::floor((max - world.origin()[a]) / res - 0.5)));
+  const double last = world.dims()[a] - 1;
+  lo = static_cast<int>(std::clamp(std::ceil((min - world.origin()[a]) / res - 0.5), 0.0, last + 1));
+  hi = static_cast<int>(std::clamp(std::floor((max - world.origin()[a]) / res - 0.5), -1.0, last));
 }
 
 }  // namespace
@@ -106,7 +107,7 @@ void stampTriangle(VoxelWorld& world, const Eigen::Vector3d& a, const Eigen::Vec
 }
 
 void stampPoint(VoxelWorld& world, const Eigen::Vector3d& p, double radius) {
-  world.setSolidCell(world.cellOf(p));  // even when radius is below half a cell
+  if (world.bounds().contains(p)) world.setSolidCell(world.cellOf(p));  // even when radius < half a cell
   int lo[3], hi[3];
   for (int k = 0; k < 3; ++k) {
     cellRange(world, k, p[k] - radius, p[k] + radius, lo[k], hi[k]);

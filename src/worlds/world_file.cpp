@@ -22,7 +22,6 @@ namespace {
 constexpr double kMinStartClearance = 0.5;   // m, a given start must have this much room
 constexpr double kAutoStartClearance = 1.0;  // m, what an automatic start looks for
 constexpr double kMapFreeFraction = 0.5;  // of a cell's volume known free, for it to be free
-constexpr size_t kMaxCells = 400'000'000;    // beyond this the grid would not fit in memory
 
 // File frame to world frame: scale first, then the right-handed rotation that takes the file's
 // up axis to +z ('y': a +90° roll about x; 'x': a -90° pitch about y).
@@ -79,21 +78,25 @@ WorldFileStats statsOf(const WorldFileSpec& spec, const FileGeometry& geo) {
 }
 
 // A grid over `box`, every cell free (or solid), its boundary layer solid.
+// The cell count is checked in double before any conversion to int, so a file whose extent
+// overflows an int (or is not finite) is an error, not undefined behaviour.
 VoxelWorld makeGrid(const WorldFileSpec& spec, const Eigen::AlignedBox3d& box, bool solid) {
-  const Eigen::Vector3d size = box.sizes() / spec.resolution;
-  Eigen::Vector3i dims;
-  double cells = 1.0;
-  for (int a = 0; a < 3; ++a) {
-    dims[a] = std::max(3, static_cast<int>(std::ceil(size[a] - 1e-9)));
-    cells *= dims[a];
+  if (!box.min().allFinite() || !box.max().allFinite()) {
+    fail(spec.source, "the geometry's extent is not finite");
   }
-  if (cells > static_cast<double>(kMaxCells)) {
+  Eigen::Vector3d dims_d;
+  for (int a = 0; a < 3; ++a) {
+    dims_d[a] = std::max(3.0, std::ceil(box.sizes()[a] / spec.resolution - 1e-9));
+  }
+  const double cells = dims_d.prod();
+  if (!(cells <= static_cast<double>(spec.max_cells))) {
     std::ostringstream s;
-    s << "grid of " << dims.x() << " x " << dims.y() << " x " << dims.z() << " cells ("
-      << cells / 1e6 << " M) is too large: give bounds or a coarser resolution";
+    s << "grid of " << dims_d.x() << " x " << dims_d.y() << " x " << dims_d.z() << " cells ("
+      << cells / 1e6 << " M, the limit is " << static_cast<double>(spec.max_cells) / 1e6
+      << " M) is too large: give bounds or a coarser resolution";
     fail(spec.source, s.str());
   }
-  return VoxelWorld(box.min(), dims, spec.resolution, solid);
+  return VoxelWorld(box.min(), dims_d.cast<int>(), spec.resolution, solid);
 }
 
 // The boundary layer counts as solid, so tunnels cut open by the bounds are closed.
@@ -154,16 +157,20 @@ VoxelWorld rasterizeMap(const WorldFileSpec& spec, const FileGeometry& geo) {
                   : Eigen::AlignedBox3d(extent.min().array() - spec.resolution,
                                         extent.max().array() + spec.resolution);
   VoxelWorld world = makeGrid(spec, box, true);
+  const Eigen::AlignedBox3d grid = world.bounds();
   std::vector<float> free_volume(world.cellCount(), 0.0f);
   std::vector<uint8_t> occupied(world.cellCount(), 0);
   const double res = spec.resolution;
   for (const Box& b : boxes) {
-    if (b.occupied) {
+    if (b.occupied && grid.contains(b.center)) {
       const Eigen::Vector3i cell = world.cellOf(b.center);
       if (world.inBounds(cell)) occupied[world.index(cell)] = 1;
     }
-    const Eigen::Vector3i lo = world.cellOf(b.lo).cwiseMax(0);
-    const Eigen::Vector3i hi = world.cellOf(b.hi).cwiseMin(world.dims() - Eigen::Vector3i::Ones());
+    // Leaves outside given bounds are skipped before their corners meet an int conversion.
+    if (!grid.intersects(Eigen::AlignedBox3d(b.lo, b.hi))) continue;
+    const Eigen::Vector3i lo = world.cellOf(b.lo.cwiseMax(grid.min())).cwiseMax(0);
+    const Eigen::Vector3i hi = world.cellOf(b.hi.cwiseMin(grid.max()))
+                                   .cwiseMin(world.dims() - Eigen::Vector3i::Ones());
     for (int z = lo.z(); z <= hi.z(); ++z)
       for (int y = lo.y(); y <= hi.y(); ++y)
         for (int x = lo.x(); x <= hi.x(); ++x) {
@@ -194,11 +201,18 @@ VoxelWorld rasterizeMap(const WorldFileSpec& spec, const FileGeometry& geo) {
 }
 
 // Distance from p to the nearest solid cell (out of bounds counts as solid), capped at `cap`.
+// The space outside the grid is one solid block, so only cells inside are visited: a grid
+// smaller than the search cube (fine cells, a small world) costs its own size, not the cube's.
 double clearanceAt(const VoxelWorld& world, const Eigen::Vector3d& p, double cap) {
-  const Eigen::Vector3i lo = world.cellOf(p.array() - cap);
-  const Eigen::Vector3i hi = world.cellOf(p.array() + cap);
+  const Eigen::AlignedBox3d grid = world.bounds();
+  if (!grid.contains(p)) return 0.0;
+  const Eigen::Vector3d to_edge = (p - grid.min()).cwiseMin(grid.max() - p);
+  double best_sq = std::min(cap, to_edge.minCoeff());
+  best_sq *= best_sq;
+  const Eigen::Vector3i lo = world.cellOf(p.array() - cap).cwiseMax(0);
+  const Eigen::Vector3i hi =
+      world.cellOf(p.array() + cap).cwiseMin(world.dims() - Eigen::Vector3i::Ones());
   const double h = world.resolution() / 2;
-  double best_sq = cap * cap;
   for (int z = lo.z(); z <= hi.z(); ++z)
     for (int y = lo.y(); y <= hi.y(); ++y)
       for (int x = lo.x(); x <= hi.x(); ++x) {
@@ -318,7 +332,7 @@ Eigen::Vector3d chooseStart(const VoxelWorld& world, const std::string& source) 
 }
 
 void checkStart(const VoxelWorld& world, const WorldFileSpec& spec, const Eigen::Vector3d& start) {
-  if (!world.inBounds(world.cellOf(start))) {
+  if (!start.allFinite() || !world.bounds().contains(start) || !world.inBounds(world.cellOf(start))) {
     fail(spec.source, "start " + format(start) + " is outside the world's bounds");
   }
   if (world.isSolid(start)) fail(spec.source, "start " + format(start) + " is inside solid");

@@ -7,15 +7,19 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <octomap/OcTree.h>
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cctype>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <set>
+#include <string>
 
 namespace topex::worlds_detail {
 
@@ -36,9 +40,9 @@ Eigen::Vector3d toEigen(const aiVector3D& v) { return {v.x, v.y, v.z}; }
 
 // Walks the node hierarchy so every mesh lands in the scene's root frame with its node's
 // accumulated transform; a mesh referenced by several nodes is instanced several times.
-void collectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent,
-                 const std::set<std::string>& drop, std::set<std::string>& dropped_seen,
-                 FileGeometry& out) {
+void collectNode(const std::string& path, const aiScene& scene, const aiNode& node,
+                 const aiMatrix4x4& parent, const std::set<std::string>& drop,
+                 std::set<std::string>& dropped_seen, FileGeometry& out) {
   const aiMatrix4x4 transform = parent * node.mTransformation;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
@@ -50,34 +54,41 @@ void collectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& pa
       }
       continue;
     }
-    if (mesh.mNumFaces == 0) {  // a bare vertex list: a point cloud
-      for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
-        out.points.push_back(toEigen(transform * mesh.mVertices[v]));
+    // A NaN or infinite vertex (an OBJ "v nan 0 0", a PLY float, a node matrix) would poison
+    // the grid's extent and every cell index computed from it.
+    const auto vertex = [&](unsigned v) {
+      const Eigen::Vector3d p = toEigen(transform * mesh.mVertices[v]);
+      if (!p.allFinite()) {
+        fail(path, "mesh '" + name + "': vertex " + std::to_string(v) +
+                       " is not a finite number (in the file or after its node's transform)");
       }
+      return p;
+    };
+    if (mesh.mNumFaces == 0) {  // a bare vertex list: a point cloud
+      for (unsigned v = 0; v < mesh.mNumVertices; ++v) out.points.push_back(vertex(v));
       continue;
     }
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];
       if (face.mNumIndices == 3) {
-        for (unsigned k = 0; k < 3; ++k) {
-          out.triangles.push_back(toEigen(transform * mesh.mVertices[face.mIndices[k]]));
-        }
+        for (unsigned k = 0; k < 3; ++k) out.triangles.push_back(vertex(face.mIndices[k]));
       } else if (face.mNumIndices == 2) {  // a line: a degenerate triangle
-        const Eigen::Vector3d a = toEigen(transform * mesh.mVertices[face.mIndices[0]]);
-        const Eigen::Vector3d b = toEigen(transform * mesh.mVertices[face.mIndices[1]]);
+        const Eigen::Vector3d a = vertex(face.mIndices[0]);
+        const Eigen::Vector3d b = vertex(face.mIndices[1]);
         out.triangles.insert(out.triangles.end(), {a, b, b});
       } else if (face.mNumIndices == 1) {
-        out.points.push_back(toEigen(transform * mesh.mVertices[face.mIndices[0]]));
+        out.points.push_back(vertex(face.mIndices[0]));
       }
     }
   }
   for (unsigned c = 0; c < node.mNumChildren; ++c) {
-    collectNode(scene, *node.mChildren[c], transform, drop, dropped_seen, out);
+    collectNode(path, scene, *node.mChildren[c], transform, drop, dropped_seen, out);
   }
 }
 
 FileGeometry readMesh(const WorldFileSpec& spec) {
   Assimp::Importer importer;
+  if (lowerExtension(spec.source) == ".ply") checkPlyHeader(spec.source);
   // The file's own frame: the up axis is the spec's business, not the COLLADA header's
   // (the shared mines' headers are wrong about it).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
@@ -88,7 +99,7 @@ FileGeometry readMesh(const WorldFileSpec& spec) {
   FileGeometry out;
   const std::set<std::string> drop(spec.drop_meshes.begin(), spec.drop_meshes.end());
   std::set<std::string> dropped_seen;
-  collectNode(*scene, *scene->mRootNode, aiMatrix4x4(), drop, dropped_seen, out);
+  collectNode(spec.source, *scene, *scene->mRootNode, aiMatrix4x4(), drop, dropped_seen, out);
   for (const std::string& name : drop) {
     if (dropped_seen.count(name) == 0) fail(spec.source, "drop_meshes: no mesh named '" + name + "'");
   }
@@ -96,15 +107,47 @@ FileGeometry readMesh(const WorldFileSpec& spec) {
 }
 
 FileGeometry readPcd(const WorldFileSpec& spec) {
-  pcl::PointCloud<pcl::PointXYZ> cloud;
+  checkPcdHeader(spec.source);
+  // Into PCL's untyped cloud, then to points here: PCL's typed conversion trusts that the data
+  // holds width x height points, which a malformed ASCII body breaks (a heap overflow in
+  // fromPCLPointCloud2), and given none it takes the address of the empty cloud's first point.
   pcl::PCDReader reader;
-  if (reader.read(spec.source, cloud) != 0) fail(spec.source, "cannot read PCD point cloud");
-  FileGeometry out;
-  out.points.reserve(cloud.size());
-  for (const pcl::PointXYZ& p : cloud) {
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-      out.points.emplace_back(p.x, p.y, p.z);
+  pcl::PCLPointCloud2 blob;
+  if (reader.read(spec.source, blob) != 0) fail(spec.source, "cannot read PCD point cloud");
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (blob.point_step == 0 || blob.data.size() / blob.point_step < n) {
+    fail(spec.source, "PCD data holds fewer points than its header says");
+  }
+  std::size_t offset[3] = {0, 0, 0};
+  std::uint8_t type[3] = {0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    const char* axis[3] = {"x", "y", "z"};
+    const auto field = std::find_if(blob.fields.begin(), blob.fields.end(),
+                                    [&](const pcl::PCLPointField& f) { return f.name == axis[a]; });
+    if (field == blob.fields.end()) fail(spec.source, std::string("PCD has no field ") + axis[a]);
+    type[a] = field->datatype;
+    offset[a] = field->offset;
+    const std::size_t size = type[a] == pcl::PCLPointField::FLOAT64 ? 8 : 4;
+    if ((type[a] != pcl::PCLPointField::FLOAT32 && type[a] != pcl::PCLPointField::FLOAT64) ||
+        offset[a] + size > blob.point_step) {
+      fail(spec.source, std::string("PCD field ") + axis[a] + " must be a float (TYPE F)");
     }
+  }
+  FileGeometry out;
+  out.points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* point = blob.data.data() + i * blob.point_step;
+    Eigen::Vector3d p;
+    for (int a = 0; a < 3; ++a) {
+      if (type[a] == pcl::PCLPointField::FLOAT64) {
+        std::memcpy(&p[a], point + offset[a], sizeof(double));
+      } else {
+        float v = 0.0f;
+        std::memcpy(&v, point + offset[a], sizeof(float));
+        p[a] = v;
+      }
+    }
+    if (p.allFinite()) out.points.push_back(p);
   }
   return out;
 }
@@ -112,6 +155,8 @@ FileGeometry readPcd(const WorldFileSpec& spec) {
 FileGeometry readOctomap(const WorldFileSpec& spec) {
   auto tree = std::make_unique<octomap::OcTree>(0.1);
   if (!tree->readBinary(spec.source)) fail(spec.source, "cannot read OctoMap binary tree");
+  const double res = tree->getResolution();
+  if (!(res > 0.0) || !std::isfinite(res)) fail(spec.source, "OctoMap resolution must be > 0");
   FileGeometry out;
   out.is_map = true;
   for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {

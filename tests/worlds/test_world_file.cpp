@@ -268,6 +268,108 @@ TEST_F(WorldFiles, ErrorsNameTheFileAndTheReason) {
   EXPECT_NE(m.find("(0.300, 1.500, 1.200)"), std::string::npos) << m;
 }
 
+// ---- Inputs found by fuzzing (fuzz/corpus/fuzz_world_*/regression_*): each is a clear
+// WorldLoadError or a bounded load, where it used to be undefined behaviour, a crash inside PCL
+// or minutes of work.
+
+namespace {
+
+std::string loadError(const WorldFileSpec& spec) {
+  try {
+    topex::loadWorldFile(spec);
+  } catch (const WorldLoadError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_F(WorldFiles, NonFiniteVerticesAreRejected) {
+  const std::string nan = write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+  const std::string m = loadError(specFor(nan));
+  EXPECT_NE(m.find("vertex 1 is not a finite number"), std::string::npos) << m;
+  const std::string inf = write("inf.ply",
+                                "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                                "property float y\nproperty float z\nend_header\n0 0 0\ninf 1 1\n");
+  EXPECT_NE(loadError(specFor(inf)).find("not a finite number"), std::string::npos);
+}
+
+TEST_F(WorldFiles, AHugeExtentIsAClearErrorBeforeAnyAllocation) {
+  // Three vertices 10^30 m apart: the cell count overflowed an int before the size check.
+  const std::string far = write("far.obj", "v 0 0 0\nv 1e30 0 0\nv 0 1e30 1e30\nf 1 2 3\n");
+  const std::string m = loadError(specFor(far));
+  EXPECT_NE(m.find("is too large"), std::string::npos) << m;
+  // A 60-byte file spanning 100 m asks for 125 M cells at 0.2 m; a spec's cell limit refuses it.
+  WorldFileSpec big = specFor(write("big.obj", "v 0 0 0\nv 100 0 0\nv 0 100 100\nf 1 2 3\n"));
+  big.max_cells = 1'000'000;
+  EXPECT_NE(loadError(big).find("the limit is 1 M"), std::string::npos) << loadError(big);
+  // Geometry far outside given bounds is cropped, not converted to out-of-range cell indices.
+  WorldFileSpec cropped = specFor(write("room_far.obj", objBox(kRoom.min(), kRoom.max()) +
+                                                            "v 1e12 1e12 1e12\np 9\n"));
+  cropped.bounds = Eigen::AlignedBox3d(Vec(-1, -1, -1), Vec(5, 4, 3.4));
+  EXPECT_GT(freeVolumeInside(topex::loadWorldFile(cropped).world, kRoom), 0.9 * kRoomFree);
+}
+
+TEST_F(WorldFiles, PcdHeadersAreCheckedBeforePclReadsThem) {
+  // An empty .pcd crashed PCL's reader (a null dereference in PCDReader::read).
+  EXPECT_NE(loadError(specFor(write("empty.pcd", ""))).find("PCD header"), std::string::npos);
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  // POINTS far beyond the data: PCL would allocate for the count.
+  const std::string many = write("many.pcd", head + "WIDTH 1000000000\nHEIGHT 1\nPOINTS 1000000000\n"
+                                                    "DATA binary\n0123456789ab");
+  EXPECT_NE(loadError(specFor(many)).find("cannot hold 1000000000 points"), std::string::npos);
+  const std::string no_z = write("noz.pcd", "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\n"
+                                            "WIDTH 1\nPOINTS 1\nDATA ascii\n1 2\n");
+  EXPECT_NE(loadError(specFor(no_z)).find("no field z"), std::string::npos);
+  const std::string mismatch = write("mismatch.pcd", head + "WIDTH 2\nHEIGHT 1\nPOINTS 3\n"
+                                                            "DATA ascii\n1 2 3\n4 5 6\n7 8 9\n");
+  EXPECT_NE(loadError(specFor(mismatch)).find("POINTS is not WIDTH x HEIGHT"), std::string::npos);
+}
+
+TEST_F(WorldFiles, AMalformedPcdBodyIsReadWithinItsData) {
+  // Lines with too few and too many values: PCL's typed conversion read past its data (a heap
+  // overflow under ASan); the points now come from PCL's untyped cloud, checked against its size.
+  const std::string path = write("short.pcd",
+                                 "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\n"
+                                 "COUNT 1 1 1 1\nWIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA ascii\n"
+                                 "# VERSION 0.7\nFIELDS x y z i\n0 0 0 1\n4 3 2.4 1\n1 1\n2 2 2 2 2 2\n");
+  WorldFileSpec spec = specFor(path);
+  spec.resolution = 0.5;
+  topex::WorldFileStats stats;
+  try {
+    topex::loadWorldFile(spec, &stats);
+    EXPECT_LE(stats.points, 5u);
+  } catch (const WorldLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(WorldFiles, PlyHeadersAreCheckedBeforeAssimpReadsThem) {
+  // No end_header: Assimp's PLY reader looped, growing without bound (540 MB after 60 s).
+  const std::string open = write("open.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 64\n"
+                                             "property float x\nproperty float y\np roperty float z\n");
+  EXPECT_NE(loadError(specFor(open)).find("PLY header"), std::string::npos) << loadError(specFor(open));
+  const std::string unended = write("unended.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"
+                                                   "property float x\n0\n");
+  EXPECT_NE(loadError(specFor(unended)).find("unknown line"), std::string::npos);
+  const std::string many = write("many.ply", "ply\nformat binary_little_endian 1.0\n"
+                                             "element vertex 1000000000\nproperty float x\n"
+                                             "property float y\nproperty float z\nend_header\n0123");
+  EXPECT_NE(loadError(specFor(many)).find("too short"), std::string::npos) << loadError(specFor(many));
+}
+
+TEST_F(WorldFiles, TheStartSearchCostsTheGridNotTheSearchCube) {
+  // A 4 cm room at 1 cm cells: every candidate's 1 m clearance search used to visit 200³ cells,
+  // mostly outside the 30³ grid (hours under ASan); now only the grid's cells count.
+  WorldFileSpec tiny = specFor(write("tiny.obj", objBox(Vec(0, 0, 0), Vec(0.04, 0.03, 0.024))));
+  tiny.resolution = 0.01;
+  tiny.wall_thickness = 0.01;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NE(loadError(tiny).find("no free cell with 0.5 m clearance"), std::string::npos);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));
+}
+
 TEST_F(WorldFiles, YamlSpecResolvesSourceAndRejectsBadKeys) {
   write("room.obj", objBox(kRoom.min(), kRoom.max()));
   fs::create_directories(dir_ / "cfg");

@@ -26,6 +26,9 @@ struct WorldFileSpec {
   double start_yaw = 0.0;                     // rad
   double resolution = 0.2;                    // m, cell edge
   double wall_thickness = 0.4;  // m, surfaces are thickened to this so rays cannot slip through
+  // The grid's cell limit, checked before anything is allocated: loading takes about 6 bytes a
+  // cell (the grid and the start search's labels), so the default is about 2.4 GB.
+  size_t max_cells = 400'000'000;
 };
 
 // Any failure to turn a file into a world; the message names the file and the reason.
