@@ -28,6 +28,7 @@ struct Context {
   const OccupancyMap& map;
   const HomePlannerParams& params;
   const Eigen::Vector3d& position;
+  bool unknown_ok = false;  // legs off the graph may cross unknown space
 };
 
 bool polylineClear(const Context& c, const Polyline& path, bool unknown_is_free) {
@@ -40,20 +41,22 @@ bool polylineClear(const Context& c, const Polyline& path, bool unknown_is_free)
   return true;
 }
 
-// A leg from `from` to a node: straight when clear through known space, else cylinder A*
-// through known space; nullopt when neither.
+// A leg from `from` to a node: straight when clear, else cylinder A*; through known space unless
+// c.unknown_ok. nullopt when neither.
 std::optional<Polyline> joinLeg(const Context& c, const Eigen::Vector3d& from,
                                 const Eigen::Vector3d& to) {
-  if (homeLegClear(c.map, from, to, c.params.clearance, /*unknown_is_free=*/false, c.position)) {
+  if (homeLegClear(c.map, from, to, c.params.clearance, c.unknown_ok, c.position)) {
     return Polyline{from, to};
   }
-  Path path = cylinderAstar(c.map, from, to, c.params.join);
+  CylinderAstarParams astar = c.params.join;
+  astar.allow_unknown = astar.allow_unknown || c.unknown_ok;
+  Path path = cylinderAstar(c.map, from, to, astar);
   if (!path.found()) return std::nullopt;
   Polyline leg = std::move(path.waypoints);
   if ((leg.front() - from).norm() > 1e-9) leg.insert(leg.begin(), from);
   // A* stops within its goal tolerance: finish on the node itself when that last bit is clear.
   if ((leg.back() - to).norm() > 1e-9) leg.push_back(to);
-  if (!polylineClear(c, leg, /*unknown_is_free=*/false)) return std::nullopt;
+  if (!polylineClear(c, leg, c.unknown_ok)) return std::nullopt;
   return leg;
 }
 
@@ -114,6 +117,7 @@ HomePath planHome(const TopologicalGraph& graph, const OccupancyMap& map,
                   const HomePlannerParams& params) {
   HomePath result;
   const Context c{map, params, position};
+  const Context loose{map, params, position, /*unknown_ok=*/true};
   auto finish = [&](Polyline path, std::vector<int> nodes) {
     result.waypoints = shortcut(c, path);
     result.nodes = std::move(nodes);
@@ -127,12 +131,20 @@ HomePath planHome(const TopologicalGraph& graph, const OccupancyMap& map,
     return finish({position, home}, {});
   }
 
-  const std::vector<Joined> entries = reachableNodes(c, graph, position);
+  auto joined = [&](const Eigen::Vector3d& at) {
+    std::vector<Joined> nodes = reachableNodes(c, graph, at);
+    if (nodes.empty() && params.join_through_unknown && !graph.nodes().empty()) {
+      nodes = reachableNodes(loose, graph, at);
+      if (!nodes.empty()) result.joined_through_unknown = true;
+    }
+    return nodes;
+  };
+  const std::vector<Joined> entries = joined(position);
   if (entries.empty()) {
     result.failure = "no coverage node reachable from the vehicle";
     return result;
   }
-  const std::vector<Joined> exits = reachableNodes(c, graph, home);
+  const std::vector<Joined> exits = joined(home);
   if (exits.empty()) {
     result.failure = "no coverage node the start can be reached from";
     return result;

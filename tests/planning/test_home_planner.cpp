@@ -55,9 +55,10 @@ struct SplitRoom {
   OccupancyMap map;
   TopologicalGraph g;
   int n0, n1, n2, n3, n4, n5, f;
-  SplitRoom() {
+  explicit SplitRoom(bool pillar = false) {
     world.interior = {V(-2, -2, -1.5), V(22, 14, 1.5)};
     world.solids.push_back({V(8, -2, -1.5), V(12, 9, 1.5)});
+    if (pillar) world.solids.push_back({V(16.5, -0.6, -1.5), V(17.5, 0.6, 1.5)});
     const std::vector<V> dirs = fibonacciSphere(4000);
     for (const V& o : {V(0, 0, 0), V(0, 5, 0), V(0, 11.5, 0), V(5, 11.5, 0), V(10, 11.5, 0),
                        V(15, 11.5, 0), V(20, 11.5, 0), V(20, 5, 0), V(20, 0, 0)}) {
@@ -108,6 +109,43 @@ TEST(HomePlanner, GoesRoundTheWallAlongTheGraph) {
   EXPECT_TRUE(room.g.hasEdge(room.n0, room.n5));
 }
 
+TEST(HomePlanner, JoinsTheGraphRoundAnObstacle) {
+  SplitRoom room(/*pillar=*/true);
+  const V vehicle(15, 0, 0);  // the pillar stands between it and its nearest node, n5
+  const std::vector<V> dirs = fibonacciSphere(4000);
+  room.map.insertScan(room.world.scan(vehicle, dirs), vehicle);  // the robot sees where it is
+  ASSERT_FALSE(room.map.isSegmentFree(vehicle, V(20, 0, 0), true));
+  const HomePath path = planHome(room.g, room.map, vehicle, V(0.5, -0.5, 0));
+  ASSERT_TRUE(path.found()) << path.failure;
+  EXPECT_FALSE(path.joined_through_unknown);
+  EXPECT_EQ(path.waypoints.front(), vehicle);
+  EXPECT_EQ(path.waypoints.back(), V(0.5, -0.5, 0));
+  expectCollisionFree(room.map, path.waypoints, 0.35);
+  bool through_passage = false;
+  for (const V& w : path.waypoints) through_passage |= w.y() > 9.0;
+  EXPECT_TRUE(through_passage);
+}
+
+TEST(HomePlanner, JoinsThroughUnknownSpaceOnlyWhenKnownSpaceDoesNot) {
+  // The vehicle reported in the pillar's shadow, where no scan reached: no leg through known
+  // space leaves it.
+  SplitRoom room(/*pillar=*/true);
+  const V vehicle(15, 0, 0);
+  ASSERT_TRUE(room.map.isUnknown(vehicle));
+  HomePlannerParams strict;
+  strict.join_through_unknown = false;
+  const HomePath none = planHome(room.g, room.map, vehicle, V(0.5, -0.5, 0), strict);
+  EXPECT_FALSE(none.found());
+  EXPECT_EQ(none.failure, "no coverage node reachable from the vehicle");
+
+  const HomePath path = planHome(room.g, room.map, vehicle, V(0.5, -0.5, 0));
+  ASSERT_TRUE(path.found()) << path.failure;
+  EXPECT_TRUE(path.joined_through_unknown);
+  EXPECT_EQ(path.waypoints.front(), vehicle);
+  EXPECT_EQ(path.waypoints.back(), V(0.5, -0.5, 0));
+  expectCollisionFree(room.map, path.waypoints, 0.35);
+}
+
 TEST(HomePlanner, StraightHomeWhenInPlainSight) {
   SplitRoom room;
   const HomePath path = planHome(room.g, room.map, V(0, 8, 0), V(0.5, 0, 0));
@@ -141,7 +179,8 @@ TEST(HomePlanner, NothingToJoinFromAnEmptyGraphOrUnknownSpace) {
   const HomePath empty = planHome(TopologicalGraph{}, room.map, V(19, 1.5, 0), V(0.5, -0.5, 0));
   EXPECT_FALSE(empty.found());
   EXPECT_EQ(empty.failure, "no coverage node reachable from the vehicle");
-  // Legs off the graph need known space: a vehicle reported outside the map joins nothing.
+  // A vehicle reported far outside the map, 35 m from any node (beyond join_radius), joins
+  // nothing even through unknown space.
   const HomePath outside = planHome(room.g, room.map, V(40, 40, 0), V(0.5, -0.5, 0));
   EXPECT_FALSE(outside.found());
 }

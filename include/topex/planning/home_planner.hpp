@@ -28,6 +28,9 @@ struct HomePlannerParams {
   bool through_uncertainty = false;
   GlobalPlannerParams global;  // σ, γ and the A* of those shortcuts
   int max_edge_rechecks = 8;   // edges found blocked and left out before a pair is given up
+  // When no node joins through known space at one end, join there through unknown space as the
+  // goal planner's own A* does (unknown cells passable at a cost), rather than not going home.
+  bool join_through_unknown = true;
 };
 
 struct HomePath {
@@ -35,6 +38,7 @@ struct HomePath {
   std::vector<int> nodes;                  // graph nodes passed, entry … exit (empty: direct)
   double length = 0.0;                     // m, along the waypoints
   int blocked_edges = 0;                   // graph edges found blocked in the map and avoided
+  bool joined_through_unknown = false;     // a leg off the graph crosses unknown space
   std::string failure;                     // why there is no path, when there is none
   bool found() const { return !waypoints.empty(); }
 };
