@@ -248,15 +248,18 @@ void FcLinkThread::housekeeping(rt::TimePoint now) {
     }
     // Frames that decoded but were not acted on: failed signing, commands from unlisted
     // systems, poses that went back in time or jumped.
-    const std::uint64_t refused = c.signing.rejectedTotal() + c.commands_rejected_source +
-                                  c.poses_rejected_time + c.poses_rejected_jump;
+    // (accept_unsigned lets unsigned ones through: those are not refused.)
+    const std::uint64_t refused = c.signing.rejectedTotal() - c.unsigned_accepted +
+                                  c.commands_rejected_source + c.poses_rejected_time +
+                                  c.poses_rejected_jump;
     if (refused > refused_logged_) {
       std::string reasons;
       for (std::size_t i = 1; i < mav::kSignatureCheckCount; ++i) {
         const auto check = static_cast<mav::SignatureCheck>(i);
-        if (c.signing.count(check) == 0) continue;
-        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", mav::toString(check),
-                               c.signing.count(check));
+        const std::uint64_t n = c.signing.count(check) -
+                                (check == mav::SignatureCheck::kUnsigned ? c.unsigned_accepted : 0);
+        if (n == 0) continue;
+        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", mav::toString(check), n);
       }
       for (const auto& [name, n] : {std::pair{"command_source", c.commands_rejected_source},
                                     std::pair{"pose_time", c.poses_rejected_time},

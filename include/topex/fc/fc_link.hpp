@@ -114,7 +114,9 @@ struct CommandEvent {
 struct FcLinkCounters {
   mavlink::ParseCounters parse;      // datagrams, decoded frames, rejections by reason
   std::uint64_t foreign_frames = 0;  // decoded but neither from the FC nor a command for us
-  mavlink::SigningCounters signing;  // verdicts on frames in (all kAccepted when signing is off)
+  // Verdicts on frames in (all kAccepted when signing is off). kUnsigned counts every unsigned
+  // frame, those accept_unsigned let through included (unsigned_accepted).
+  mavlink::SigningCounters signing;
   std::uint64_t unsigned_accepted = 0;  // accept_unsigned let an unsigned frame through
   std::uint64_t signing_failures = 0;   // a frame out that could not be signed (not sent)
   std::uint64_t fc_heartbeats = 0;
