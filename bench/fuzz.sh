@@ -4,21 +4,27 @@
 # executions per second, new corpus entries and findings (crash, leak, timeout or OOM inputs).
 # Exits 1 if any target found something; the reproducers stay under build-fuzz/runs/<target>/.
 #
-#   bench/fuzz.sh [--seconds N] [targets...]     (default: 60 s each, every target)
+#   bench/fuzz.sh [--seconds N] [--world-seconds M] [targets...]
+#       (default: 60 s each, every target; M, default N, for the three fuzz_world_* targets)
 #
 # Replay a finding:  build-fuzz/<target> build-fuzz/runs/<target>/artifacts/crash-...
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_targets=(fuzz_mavlink_frame fuzz_mavlink_signing fuzz_config)
+all_targets=(fuzz_mavlink_frame fuzz_mavlink_signing fuzz_config fuzz_vlp16 fuzz_scan_chunks
+  fuzz_world_mesh fuzz_world_pcd fuzz_world_octomap)
 seconds=60
+world_seconds=""
 targets=()
 while (($#)); do
   case "$1" in
     --seconds)
       [[ $# -ge 2 && "$2" =~ ^[0-9]+$ && "$2" -gt 0 ]] || { echo "fuzz.sh: --seconds needs a positive integer" >&2; exit 2; }
       seconds="$2"; shift 2 ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --world-seconds)
+      [[ $# -ge 2 && "$2" =~ ^[0-9]+$ && "$2" -gt 0 ]] || { echo "fuzz.sh: --world-seconds needs a positive integer" >&2; exit 2; }
+      world_seconds="$2"; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *)
       [[ " ${all_targets[*]} " == *" $1 "* ]] || { echo "fuzz.sh: unknown target $1 (have: ${all_targets[*]})" >&2; exit 2; }
@@ -30,7 +36,10 @@ done
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ not found (tools/setup.sh installs clang and libclang-rt-14-dev)" >&2; exit 2; }
 
 build=build-fuzz
-cmake -S fuzz -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+# Last, so it wins over a suppressions file the caller set (tools/test.sh sets the suite's).
+export LSAN_OPTIONS="${LSAN_OPTIONS:-} suppressions=$PWD/fuzz/lsan.supp"
+cmake -S fuzz -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j2 >/dev/null
 
 findings_total=0
@@ -41,10 +50,19 @@ for t in "${targets[@]}"; do
   mkdir -p "$run/corpus" "$run/artifacts"
   cp -R "fuzz/corpus/$t/." "$run/corpus/"
   before=$(find "$run/corpus" -type f | wc -l)
-  args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+  t_seconds=$seconds
+  [[ $t == fuzz_world_* && -n $world_seconds ]] && t_seconds=$world_seconds
+  args=(-max_total_time="$t_seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$run/artifacts/")
   [ -f "fuzz/$t.dict" ] && args+=(-dict="fuzz/$t.dict")
-  echo "fuzz.sh: $t for ${seconds} s ..." >&2
+  # Record streams need room for a rotation of packets; world files stay small so that one
+  # input costs milliseconds.
+  case "$t" in
+    fuzz_vlp16) args+=(-max_len=65536) ;;
+    fuzz_scan_chunks) args+=(-max_len=32768) ;;
+    fuzz_world_*) args+=(-max_len=24576) ;;
+  esac
+  echo "fuzz.sh: $t for ${t_seconds} s ..." >&2
   rc=0
   start=$SECONDS
   "$build/$t" "${args[@]}" "$run/corpus" >"$run/log.txt" 2>&1 || rc=$?
