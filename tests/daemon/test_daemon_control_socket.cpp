@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <string>
 #include <thread>
@@ -350,6 +351,18 @@ TEST(ControlSocket, LiveSocketIsAClearStartUpErrorAndStaysIntact) {
     EXPECT_NE(what.find(path), std::string::npos) << what;
   }
   Server server(first);
+  EXPECT_EQ(sendControlRequest(path, {{"command", "status"}})["ok"], true);
+}
+
+TEST(ControlSocket, LeavesASocketFileThatIsNoLongerItsOwn) {
+  TempDir dir;
+  const std::string path = dir.file("o.sock");
+  auto first = std::make_unique<ControlSocket>(at(path));
+  fs::remove(path);  // someone removed it, and a second daemon started on the path
+  ControlSocket second(at(path));
+  first.reset();
+  EXPECT_TRUE(fs::is_socket(path));
+  Server server(second);
   EXPECT_EQ(sendControlRequest(path, {{"command", "status"}})["ok"], true);
 }
 

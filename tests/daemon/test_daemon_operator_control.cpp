@@ -393,6 +393,32 @@ TEST(OperatorCommandLong, AckFrameDecodesBackAddressedToTheSender) {
   EXPECT_EQ(ack->target_component, 190);
 }
 
+TEST(OperatorCommandLong, FromTheGroundStationThroughTheLinkAndBack) {
+  // A ground station (sysid 255) sends DO_PAUSE_CONTINUE to the companion computer; the link
+  // queues it, the state machine acts on it, and the ACK goes back addressed to the station.
+  fc::FcLink link;
+  const auto now = fc::TimePoint{} + std::chrono::seconds(5);
+  mavlink::CommandLong pause = cmd(kMavCmdDoPauseContinue, 0.0F);
+  pause.target_system = link.config().sysid;
+  pause.target_component = link.config().compid;
+  mavlink::Sender gcs(255, 190);
+  mavlink::FrameBuffer buf{};
+  const std::size_t n = gcs.encode(pause, buf);
+  link.onDatagram(std::span<const std::uint8_t>(buf.data(), n), now);
+  const std::optional<fc::CommandEvent> event = link.popCommand();
+  ASSERT_TRUE(event.has_value());
+
+  OperatorControl control = exploring();
+  const CommandResult result = handleCommandLong(control, event->command, now);
+  EXPECT_TRUE(result.accepted);
+  EXPECT_EQ(control.state(), S::kPaused);
+  const mavlink::CommandAck ack = makeCommandAck(*event, result);
+  EXPECT_EQ(ack.command, kMavCmdDoPauseContinue);
+  EXPECT_EQ(ack.result, kMavResultAccepted);
+  EXPECT_EQ(ack.target_system, 255);
+  EXPECT_EQ(ack.target_component, 190);
+}
+
 // ---- Status readout --------------------------------------------------------------------------
 
 TEST(OperatorStatusText, ReadsLikeAReadout) {
