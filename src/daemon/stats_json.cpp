@@ -88,6 +88,8 @@ nlohmann::json makeStats(const StatsInputs& in) {
     fcj["signing"] = signing;
     fcj["commands_rejected_source"] = c.commands_rejected_source;
     fcj["commands_dropped"] = c.commands_dropped;
+    fcj["acks_out"] = c.acks_out;
+    fcj["acks_dropped"] = c.acks_dropped;
     fcj["poses_rejected"] = {{"nonfinite", c.poses_rejected_nonfinite},
                              {"time", c.poses_rejected_time},
                              {"jump", c.poses_rejected_jump},

@@ -78,8 +78,9 @@ FcLink::FcLink(FcLinkConfig config)
       heartbeat_period_(periodOf(config_.heartbeat_rate_hz)),
       sender_(config_.sysid, config_.compid),
       status_(config_.status_queue),
-      commands_(config_.command_queue) {
-  out_.reserve(2 + config_.status_per_poll);
+      commands_(config_.command_queue),
+      acks_(config_.command_queue) {
+  out_.reserve(2 + config_.status_per_poll + config_.command_queue);
   for (const std::uint8_t id : config_.gcs_sysids) gcs_[id] = true;
   if (config_.signing_key) {
     verifier_ = mav::SignatureVerifier(*config_.signing_key);
@@ -308,6 +309,10 @@ void FcLink::sendStatus(std::uint8_t severity, std::string_view text) {
 
 std::optional<CommandEvent> FcLink::popCommand() { return commands_.pop(); }
 
+void FcLink::sendCommandAck(const mav::CommandAck& ack) {
+  if (!acks_.push(ack)) ++counters_.acks_dropped;
+}
+
 std::optional<Target> FcLink::target() const {
   if (hold_reason_ != HoldReason::kNone) return paused_hold_;
   if (goal_) return goal_;
@@ -385,6 +390,9 @@ std::span<const OutgoingFrame> FcLink::poll(TimePoint now) {
   updateHold(now);
   if (due(next_heartbeat_, now, heartbeat_period_)) emitHeartbeat(now);
   if (due(next_setpoint_, now, setpoint_period_)) emitSetpoint(now);
+  while (!acks_.empty()) {
+    if (emit(*acks_.pop(), now)) ++counters_.acks_out;
+  }
   for (std::size_t i = 0; i < config_.status_per_poll && !status_.empty(); ++i) {
     if (emit(*status_.pop(), now)) ++counters_.status_out;
   }

@@ -241,6 +241,37 @@ TEST(FcLinkSigning, WithoutAKeyNothingIsSignedAndSignedFramesStillPass) {
   for (const mav::Frame& f : decode(link.poll(kT0)).frames) EXPECT_FALSE(f.signature);
 }
 
+TEST(FcLinkSigning, CommandAcksGoOutSignedWithTheLinksFrames) {
+  FcLink link(signedConfig(key(1)));
+  mav::CommandAck ack;
+  ack.command = 193;  // MAV_CMD_DO_PAUSE_CONTINUE
+  ack.result = 0;
+  ack.target_system = 255;
+  ack.target_component = 190;
+  link.sendCommandAck(ack);
+  const auto out = link.poll(kT0);
+  int acks = 0;
+  for (const OutgoingFrame& f : out) {
+    EXPECT_TRUE(mav::signatureMatches(key(1), f.view()));
+    acks += f.msgid == mav::CommandAck::kMsgId;
+  }
+  EXPECT_EQ(acks, 1);
+  bool decoded = false;
+  for (const mav::Frame& f : decode(out).frames) {
+    if (auto a = mav::decodeMessage<mav::CommandAck>(f)) {
+      EXPECT_EQ(*a, ack);
+      EXPECT_EQ(f.signature->link_id, 7);
+      decoded = true;
+    }
+  }
+  EXPECT_TRUE(decoded);
+  // At most command_queue (8) answers wait; the oldest goes.
+  for (int i = 0; i < 10; ++i) link.sendCommandAck(ack);
+  EXPECT_EQ(link.counters().acks_dropped, 2u);
+  link.poll(kT0 + 1ms);
+  EXPECT_EQ(link.counters().acks_out, 9u);
+}
+
 // ---- whom we listen to --------------------------------------------------------------------
 
 TEST(FcLinkSources, VehicleStateOnlyFromTheTargetAutopilot) {

@@ -136,6 +136,8 @@ struct FcLinkCounters {
   std::uint64_t setpoints_rejected_nonfinite = 0;  // a setpoint that would carry NaN/inf: not sent
   std::uint64_t goals_rejected_nonfinite = 0;
   std::uint64_t status_dropped = 0;  // queue full, oldest dropped
+  std::uint64_t acks_out = 0;
+  std::uint64_t acks_dropped = 0;    // queue full, oldest dropped
   std::uint64_t heartbeats_out = 0;
   std::uint64_t setpoints_out = 0;
   std::uint64_t status_out = 0;
@@ -181,6 +183,9 @@ class FcLink {
   void sendStatus(std::uint8_t severity, std::string_view text);
   // The oldest COMMAND_LONG not yet taken.
   std::optional<CommandEvent> popCommand();
+  // Queues the answer to a command; it goes out with the next poll(), signed like every other
+  // frame of the link. The oldest is dropped when command_queue answers wait.
+  void sendCommandAck(const mavlink::CommandAck& ack);
 
   const std::optional<VehiclePose>& pose() const noexcept { return pose_; }
   // The goal or the latched hold (the pause's hold while goals are held); nullopt while holding
@@ -246,6 +251,7 @@ class FcLink {
 
   BoundedQueue<mavlink::StatusText> status_;
   BoundedQueue<CommandEvent> commands_;
+  BoundedQueue<mavlink::CommandAck> acks_;
   std::vector<OutgoingFrame> out_;  // reserved at construction, refilled by each poll()
 };
 
