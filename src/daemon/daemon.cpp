@@ -3,6 +3,7 @@
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/fc_link_thread.hpp"
 #include "topex/daemon/network_sensor.hpp"
+#include "topex/daemon/operator_loop.hpp"
 #include "topex/daemon/recording.hpp"
 #include "topex/daemon/replay_source.hpp"
 #include "topex/daemon/serial_pipeline.hpp"
@@ -93,6 +94,8 @@ std::optional<Loaded> load(const DaemonOptions& o) {
     if (o.record) l.daemon.record_dir = *o.record;
     if (o.replay) l.daemon.replay_dir = *o.replay;
     if (o.replay_speed) l.daemon.replay_speed = *o.replay_speed;
+    if (o.control_socket) l.daemon.control_socket = *o.control_socket;
+    if (o.wait_for_start) l.daemon.wait_for_start = true;
     validate(l.daemon, o.config.empty() ? "command line" : origin + " with the command line");
     return l;
   } catch (const std::exception& e) {
@@ -260,6 +263,15 @@ int runDaemon(const DaemonOptions& options) {
     }
   }
 
+  std::unique_ptr<OperatorLoop> operator_loop;
+  try {
+    operator_loop = std::make_unique<OperatorLoop>(config, pipeline, *link, sim.get(), monitor,
+                                                   log.logger, t0);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "topexd: control socket: {}\n", e.what());
+    return 2;
+  }
+
   link->start();
   pipeline.start();
   if (sim) sim->start();
@@ -267,10 +279,15 @@ int runDaemon(const DaemonOptions& options) {
   if (net) net->start();
   if (replay) replay->start();
   const rt::TimePoint started = clock.now();
-  log.logger->info("started: sensor {}, pipeline {}, fc link {} -> {}, end-to-end budget {} ms{}",
+  log.logger->info("started: sensor {}, pipeline {}, fc link {} -> {}, end-to-end budget {} ms{}; "
+                   "operator {}{}",
                    sensor_text, config.pipeline, link->localAddress().toString(), config.fc.send,
                    config.end_to_end_budget_ms,
-                   config.duration_s > 0 ? fmt::format(", for {} s", config.duration_s) : "");
+                   config.duration_s > 0 ? fmt::format(", for {} s", config.duration_s) : "",
+                   toString(operator_loop->state()),
+                   operator_loop->socketPath().empty()
+                       ? std::string()
+                       : fmt::format(", control socket {}", operator_loop->socketPath()));
 
   const rt::Duration report_period = fromMs(config.report_period_s * 1000.0);
   rt::TimePoint next_progress = started + report_period;
@@ -289,6 +306,7 @@ int runDaemon(const DaemonOptions& options) {
       if (now - *replay_done >= std::chrono::seconds(1)) break;
     }
     monitor.report(now);
+    operator_loop->tick(now);
     if (now >= next_progress) {
       next_progress = now + report_period;
       logProgress(*log.logger, monitor, pipeline, sensorProgress(sim.get(), net.get()), *link);
@@ -329,7 +347,20 @@ int runDaemon(const DaemonOptions& options) {
   in.stop_ms = duration<double, std::milli>(stop_end - stop_begin).count();
   in.world = config.world;
   in.sensor = config.sensor;
-  const nlohmann::json stats = makeStats(in);
+  nlohmann::json stats = makeStats(in);
+  {
+    nlohmann::json op = {{"state", toString(operator_loop->state())},
+                         {"control_socket", operator_loop->socketPath()}};
+    if (const auto c = operator_loop->socketCounters()) {
+      op["socket"] = {{"connections", c->connections},
+                      {"requests", c->requests},
+                      {"permission_denied", c->permission_denied},
+                      {"malformed", c->malformed},
+                      {"oversize", c->oversize},
+                      {"too_many_clients", c->too_many_clients}};
+    }
+    stats["operator"] = op;
+  }
   log.logger->info("stopped in {:.0f} ms: end-to-end p50 {:.1f} ms p99 {:.1f} ms, {} deadline "
                    "misses, {} drops, {} shed, {}",
                    in.stop_ms, in.monitor.end_to_end.latency.p50_ms,

@@ -127,6 +127,14 @@ void readDaemon(Reader r, DaemonConfig& c) {
   r.real("record_max_file_mb", c.record_max_file_mb, 0.01, 1e6);
   r.integer("record_max_files", c.record_max_files, 1, 100000);
   r.text("replay_dir", c.replay_dir);
+  r.boolean("wait_for_start", c.wait_for_start);
+  r.real("mission_time_budget_s", c.mission_time_budget_s, 0.0, 1e7);
+  r.integer("battery_return_percent", c.battery_return_percent, 0, 100);
+  r.boolean("home_when_complete", c.home_when_complete);
+  r.real("home_reached_distance", c.home_reached_distance, 0.05, 100.0);
+  r.text("control_socket", c.control_socket);
+  r.text("control_group", c.control_group);
+  r.real("status_summary_period_s", c.status_summary_period_s, 0.0, 3600.0);
   r.real("replay_speed", c.replay_speed, 0.01, 100.0);
   {
     Reader s = r.sub("stages");

@@ -7,6 +7,7 @@
 #include <fmt/core.h>
 #include <poll.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -116,6 +117,7 @@ void FcLinkThread::run(std::stop_token stop) {
     ::poll(&p, 1, timeout_ms);
     const rt::TimePoint now = clock_.now();
     receive(now);
+    operatorSide();
     if (pipeline_.latestPlan(PlanReader::FcLink, plan_)) applyPlan(plan_);
     send(now);
     housekeeping(now);
@@ -123,6 +125,47 @@ void FcLinkThread::run(std::stop_token stop) {
   // A last word to the operator, so that a stopped daemon is not mistaken for a lost link.
   status(mav::kSeverityNotice, "topex: daemon stopping");
   send(clock_.now());
+}
+
+void FcLinkThread::operatorSide() {
+  while (const auto c = link_.popCommand()) commands_.push(*c);
+  mavlink::CommandAck ack;
+  while (acks_.try_pop(ack)) link_.sendCommandAck(ack);
+  Post post;
+  while (posts_.try_pop(post)) status(post.severity, std::string(post.text.data()));
+  link_.setOperatorHold(operator_hold_.load(std::memory_order_relaxed));
+  alive_.store(link_.fcAlive(clock_.now()), std::memory_order_relaxed);
+  if (const auto b = link_.battery()) battery_.store(*b, std::memory_order_relaxed);
+  if (const auto& p = link_.pose()) {
+    for (int k = 0; k < 3; ++k) pose_[k].store(p->position_enu[k], std::memory_order_relaxed);
+    pose_[3].store(p->yaw_enu, std::memory_order_relaxed);
+    has_pose_.store(true, std::memory_order_release);
+  }
+}
+
+void FcLinkThread::post(std::uint8_t severity, std::string_view text) {
+  Post p;
+  p.severity = severity;
+  const std::size_t n = std::min(text.size(), p.text.size() - 1);
+  std::copy_n(text.data(), n, p.text.data());
+  posts_.push(p);
+}
+
+std::optional<int> FcLinkThread::battery() const {
+  const int b = battery_.load(std::memory_order_relaxed);
+  return b >= 0 ? std::optional<int>(b) : std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> FcLinkThread::position() const {
+  if (!has_pose_.load(std::memory_order_acquire)) return std::nullopt;
+  return Eigen::Vector3d(pose_[0].load(std::memory_order_relaxed),
+                         pose_[1].load(std::memory_order_relaxed),
+                         pose_[2].load(std::memory_order_relaxed));
+}
+
+std::optional<double> FcLinkThread::yaw() const {
+  if (!has_pose_.load(std::memory_order_acquire)) return std::nullopt;
+  return pose_[3].load(std::memory_order_relaxed);
 }
 
 void FcLinkThread::receive(rt::TimePoint now) {

@@ -22,6 +22,11 @@ int main(int argc, char** argv) {
   app.add_option("--record", o.record,
                  "vlp16/scan: keep every inbound datagram (sensor and autopilot) with its arrival "
                  "time in this folder, in rotated files");
+  app.add_option("--control-socket", o.control_socket,
+                 "Path of the local control socket for `topex ctl` (default "
+                 "$XDG_RUNTIME_DIR/topexd.sock, else /run/topexd/control.sock)");
+  app.add_flag("--wait-for-start", o.wait_for_start,
+               "Hold position until a start command (topex ctl start, or MAV_CMD_MISSION_START)");
   app.add_option("--replay", o.replay, "With --sensor replay: the recording folder to play back");
   app.add_option("--replay-speed", o.replay_speed,
                  "Replay pace: 1 as recorded (default), 2 twice as fast")

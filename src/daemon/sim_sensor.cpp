@@ -1,6 +1,8 @@
 #include "topex/daemon/sim_sensor.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <vector>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -12,6 +14,25 @@ namespace {
 
 rt::Duration fromSeconds(double s) {
   return std::chrono::duration_cast<rt::Duration>(std::chrono::duration<double>(s));
+}
+
+// The part of `path` still ahead of `position`: from the end of the segment nearest to it.
+std::vector<Eigen::Vector3d> remainingPath(const std::vector<Eigen::Vector3d>& path,
+                                           const Eigen::Vector3d& position) {
+  if (path.size() < 2) return path;
+  std::size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::Vector3d ab = path[i + 1] - path[i];
+    const double len2 = ab.squaredNorm();
+    const double u = len2 > 0.0 ? std::clamp((position - path[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const double d = (path[i] + u * ab - position).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  return {path.begin() + static_cast<std::ptrdiff_t>(best) + 1, path.end()};
 }
 
 // How far behind the clock the loop may fall before it stops catching up step by step.
@@ -35,7 +56,9 @@ SimSensor::SimSensor(GeneratedWorld world, const TopexConfig& core, const StageS
           1L, std::lround(1.0 / (core.lidar.rate_hz * core.mission.vehicle_dt)))),
       truth_(world_.world, world_.start, core.truth),
       lidar_(core.lidar),
-      vehicle_(world_.start, world_.start_yaw, core.vehicle) {}
+      vehicle_(world_.start, world_.start_yaw, core.vehicle) {
+  for (int k = 0; k < 3; ++k) position_[k].store(world_.start[k]);
+}
 
 SimSensor::~SimSensor() { stop(); }
 
@@ -76,8 +99,20 @@ void SimSensor::run(std::stop_token stop) {
 }
 
 void SimSensor::tick(rt::TimePoint now) {
-  // Follow the planner's newest path, as LockstepMission does after each step.
-  if (pipeline_.latestPlan(PlanReader::Sensor, plan_) && plan_.path_version != applied_version_) {
+  // Follow the planner's newest path, as LockstepMission does after each step; while held,
+  // brake and stay, and take up the newest path again after.
+  const bool hold = hold_.load(std::memory_order_relaxed);
+  if (hold != holding_) {
+    holding_ = hold;
+    if (hold) {
+      vehicle_.clearPath();
+    } else if (!plan_.plan.path.empty()) {
+      // Take the path up again from where the vehicle stopped, not from its first waypoint.
+      vehicle_.setPath(remainingPath(plan_.plan.path, vehicle_.position()));
+    }
+  }
+  if (!hold && pipeline_.latestPlan(PlanReader::Sensor, plan_) &&
+      plan_.path_version != applied_version_) {
     applied_version_ = plan_.path_version;
     if (plan_.plan.path.empty()) {
       vehicle_.clearPath();
@@ -105,7 +140,14 @@ void SimSensor::tick(rt::TimePoint now) {
       world_.world.sphereCollides(vehicle_.position(), core_.vehicle.collision_radius);
   if (colliding && !in_collision_) collisions_.fetch_add(1, std::memory_order_relaxed);
   in_collision_ = colliding;
+  for (int k = 0; k < 3; ++k) position_[k].store(vehicle_.position()[k], std::memory_order_relaxed);
   ++step_;
+}
+
+Eigen::Vector3d SimSensor::position() const {
+  return Eigen::Vector3d(position_[0].load(std::memory_order_relaxed),
+                         position_[1].load(std::memory_order_relaxed),
+                         position_[2].load(std::memory_order_relaxed));
 }
 
 SimStats SimSensor::stats() const {

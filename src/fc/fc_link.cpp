@@ -68,6 +68,9 @@ void validate(const FcLinkConfig& c) {
   if (c.signing_start_timestamp > mav::kMaxSigningTimestamp) {
     fail("signing_start_timestamp does not fit in 48 bits");
   }
+  if (!(c.min_setpoint_interval_s >= 0.0 && c.min_setpoint_interval_s <= 1.0)) {
+    fail("min_setpoint_interval_s must be in [0, 1], got " + std::to_string(c.min_setpoint_interval_s));
+  }
   if (c.sysid == 0) fail("sysid 0 is the broadcast address, not a system");
   if (c.target_sysid == 0) fail("target_sysid 0 is the broadcast address, not an autopilot");
 }
@@ -75,6 +78,8 @@ void validate(const FcLinkConfig& c) {
 FcLink::FcLink(FcLinkConfig config)
     : config_((validate(config), config)),
       setpoint_period_(periodOf(config_.setpoint_rate_hz)),
+      min_setpoint_interval_(std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::duration<double>(config_.min_setpoint_interval_s))),
       heartbeat_period_(periodOf(config_.heartbeat_rate_hz)),
       sender_(config_.sysid, config_.compid),
       status_(config_.status_queue),
@@ -95,6 +100,7 @@ const char* toString(HoldReason reason) noexcept {
     case HoldReason::kNoFc: return "no_fc";
     case HoldReason::kPoseLost: return "pose_lost";
     case HoldReason::kWaitingForPose: return "waiting_for_pose";
+    case HoldReason::kOperator: return "operator";
   }
   return "unknown";
 }
@@ -178,9 +184,13 @@ void FcLink::handleFrame(const mav::Frame& frame, TimePoint now) {
     onLocalPosition(*lp, now);
   } else if (const auto att = mav::decodeMessage<mav::Attitude>(frame)) {
     onAttitude(*att);
+  } else if (const auto sys = mav::decodeMessage<mav::SysStatus>(frame)) {
+    // -1: the autopilot does not know; anything else outside 0..100 is not a percentage.
+    if (sys->battery_remaining >= 0 && sys->battery_remaining <= 100) {
+      battery_ = sys->battery_remaining;
+    }
   }
-  // SYS_STATUS, COMMAND_ACK, STATUSTEXT from the FC: decoded and counted by the parser; not
-  // used by the link yet.
+  // COMMAND_ACK and STATUSTEXT from the FC: decoded and counted by the parser, not used.
 }
 
 void FcLink::onOdometry(const mav::Odometry& m, TimePoint now) {
@@ -290,7 +300,11 @@ bool FcLink::setGoal(const Eigen::Vector3d& position_enu, double yaw_enu) {
     ++counters_.goals_rejected_nonfinite;
     return false;
   }
-  goal_ = Target{position_enu, wrapAngle(yaw_enu), true, false};
+  const Target goal{position_enu, wrapAngle(yaw_enu), true, false};
+  if (!goal_ || goal_->position_enu != goal.position_enu || goal_->yaw_enu != goal.yaw_enu) {
+    goal_fresh_ = true;
+  }
+  goal_ = goal;
   hold_.reset();
   return true;
 }
@@ -361,6 +375,8 @@ void FcLink::updateHold(TimePoint now) {
     reason = HoldReason::kPoseLost;
   } else if (config_.require_pose && !had_pose_) {
     reason = HoldReason::kWaitingForPose;
+  } else if (operator_hold_) {
+    reason = HoldReason::kOperator;
   }
   if (reason == HoldReason::kNone) {
     if (hold_reason_ != HoldReason::kNone && counters_.fc_losses + counters_.pose_losses > 0) {
@@ -389,7 +405,10 @@ std::span<const OutgoingFrame> FcLink::poll(TimePoint now) {
   out_.clear();
   updateHold(now);
   if (due(next_heartbeat_, now, heartbeat_period_)) emitHeartbeat(now);
-  if (due(next_setpoint_, now, setpoint_period_)) emitSetpoint(now);
+  const bool fresh = goal_fresh_ && config_.immediate_goals && hold_reason_ == HoldReason::kNone &&
+                     (!last_setpoint_ || now - *last_setpoint_ >= min_setpoint_interval_);
+  if (fresh) next_setpoint_ = now + setpoint_period_;
+  if (fresh || due(next_setpoint_, now, setpoint_period_)) emitSetpoint(now);
   while (!acks_.empty()) {
     if (emit(*acks_.pop(), now)) ++counters_.acks_out;
   }
@@ -452,7 +471,9 @@ void FcLink::emitSetpoint(TimePoint now) {
     return;
   }
   if (!emit(sp, now)) return;
+  last_setpoint_ = now;
   out_.back().carries_goal = !paused && goal_.has_value();
+  if (out_.back().carries_goal) goal_fresh_ = false;
   ++counters_.setpoints_out;
   if (paused) ++counters_.setpoints_held;
 }

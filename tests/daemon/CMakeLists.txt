@@ -54,3 +54,9 @@ target_compile_definitions(test_daemon_fc_hold PRIVATE TOPEX_DAEMON_BINARY="$<TA
 add_dependencies(test_daemon_fc_hold topexd)
 # The link thread in-process on loopback: what takePose hands on.
 topex_add_test(test_daemon_fc_link_thread SOURCES test_daemon_fc_link_thread.cpp DEPS topex_daemon)
+# The operator's controls on the running daemon: topex ctl and a ground station's COMMAND_LONG.
+topex_add_test(test_daemon_operator_run SERIAL SOURCES test_daemon_operator_run.cpp
+  DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_compile_definitions(test_daemon_operator_run PRIVATE
+  TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>" TOPEX_BINARY="$<TARGET_FILE:topex>")
+add_dependencies(test_daemon_operator_run topexd topex)

@@ -16,6 +16,8 @@ struct DaemonOptions {
   std::optional<std::string> record;         // folder
   std::optional<std::string> replay;         // folder
   std::optional<double> replay_speed;
+  std::optional<std::string> control_socket;
+  bool wait_for_start = false;
   std::optional<std::string> pipeline;  // staged | serial
   std::optional<std::string> world;
   std::optional<std::string> fc_send;

@@ -84,6 +84,17 @@ struct DaemonConfig {
   std::string record_dir;             // empty: no recording
   double record_max_file_mb = 256.0;  // MiB per file before the next one begins
   int record_max_files = 8;           // files kept; the oldest beyond are deleted
+  // The operator's controls (docs/control-socket.md). The daemon explores from the start unless
+  // wait_for_start is set; the control socket is served at control_socket (empty: the default
+  // path, skipped with a warning when its folder does not exist).
+  bool wait_for_start = false;
+  double mission_time_budget_s = 0.0;  // 0: none; then home
+  int battery_return_percent = 0;      // 0: off; at or below, home
+  bool home_when_complete = true;      // exploration complete: fly home
+  double home_reached_distance = 1.0;  // m
+  std::string control_socket;
+  std::string control_group;           // empty: owner only (0600)
+  double status_summary_period_s = 10.0;  // one-line STATUSTEXT summary at most this often; 0 off
   std::string replay_dir;             // sensor "replay": the recording to play
   double replay_speed = 1.0;          // 1: as recorded; 2: twice as fast
   // "staged": a thread per stage of the method (DESIGN.md); "serial": one planning thread

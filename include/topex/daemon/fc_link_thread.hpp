@@ -16,7 +16,9 @@
 
 #include <atomic>
 #include <cstdint>
+#include <array>
 #include <functional>
+#include <string_view>
 #include <span>
 #include <memory>
 #include <optional>
@@ -71,9 +73,27 @@ class FcLinkThread {
     tap_ = std::move(tap);
   }
 
+  // The operator's side, for one thread (the daemon's main loop); none of these block.
+  // The next COMMAND_LONG the link took from the autopilot or a ground station.
+  bool takeCommand(fc::CommandEvent& out) { return commands_.try_pop(out); }
+  // Its COMMAND_ACK, sent by the link thread in its own (signed, when signing) output.
+  void answerCommand(const mavlink::CommandAck& ack) { acks_.push(ack); }
+  // A STATUSTEXT line for the ground station (cut at 50 characters).
+  void post(std::uint8_t severity, std::string_view text);
+  // Hold position instead of streaming goals: paused, stopped or not started.
+  void setOperatorHold(bool hold) { operator_hold_.store(hold, std::memory_order_relaxed); }
+  // SYS_STATUS battery_remaining (%), once the autopilot sent one it knows.
+  std::optional<int> battery() const;
+  // The last pose the autopilot reported (its fields may be read a pose apart).
+  std::optional<Eigen::Vector3d> position() const;
+  std::optional<double> yaw() const;
+  // The autopilot's HEARTBEAT is fresh.
+  bool fcAlive() const { return alive_.load(std::memory_order_relaxed); }
+
  private:
   void run(std::stop_token stop);
   void receive(rt::TimePoint now);
+  void operatorSide();
   void applyPlan(const PlanMessage& plan);
   void send(rt::TimePoint now);
   void housekeeping(rt::TimePoint now);
@@ -107,6 +127,18 @@ class FcLinkThread {
   std::uint64_t poses_published_ = 0;  // link_.counters().poses when the last pose was published
   rt::PolicyRing<fc::VehiclePose> poses_{128, rt::OverflowPolicy::DropOldest};
   std::function<void(std::span<const std::uint8_t>, rt::TimePoint)> tap_;
+  struct Post {
+    std::uint8_t severity = 0;
+    std::array<char, mavlink::StatusText::kTextLen + 1> text{};
+  };
+  rt::PolicyRing<fc::CommandEvent> commands_{16, rt::OverflowPolicy::DropOldest};
+  rt::PolicyRing<mavlink::CommandAck> acks_{16, rt::OverflowPolicy::DropOldest};
+  rt::PolicyRing<Post> posts_{16, rt::OverflowPolicy::DropOldest};
+  std::atomic<bool> operator_hold_{false};
+  std::atomic<int> battery_{-1};
+  std::atomic<bool> alive_{false};
+  std::atomic<bool> has_pose_{false};
+  std::array<std::atomic<double>, 4> pose_{};  // x, y, z, yaw (ENU)
 
   std::atomic<std::uint64_t> datagrams_in_{0};
   std::atomic<std::uint64_t> frames_out_{0};

@@ -15,6 +15,7 @@
 #include "topex_rt/deadline_monitor.hpp"
 #include "topex_rt/stage_thread.hpp"
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -54,6 +55,11 @@ class SimSensor {
   SimStats stats() const;
   std::optional<rt::StageThreadApplied> applied() const;
   const Eigen::Vector3d& startPosition() const { return world_.start; }
+  // Any thread: hold position (the operator paused or stopped) instead of flying the plans, as
+  // an autopilot does when the setpoints hold.
+  void setHold(bool hold) { hold_.store(hold, std::memory_order_relaxed); }
+  // Any thread: the vehicle's position as of the last step.
+  Eigen::Vector3d position() const;
 
  private:
   void run(std::stop_token stop);
@@ -87,6 +93,9 @@ class SimSensor {
   std::atomic<double> explored_{0.0};
   std::atomic<int> collisions_{0};
   std::atomic<bool> stopped_{false};
+  std::atomic<bool> hold_{false};
+  bool holding_ = false;  // sensor thread: the vehicle was told to hold
+  std::array<std::atomic<double>, 3> position_{};
 
   std::optional<rt::StageThread> thread_;  // last: joined before the state above goes
 };

@@ -67,6 +67,11 @@ struct FcLinkConfig {
   // The sensor places its data with the autopilot's pose: no goal goes out before a first pose.
   // Off for the built-in simulator, which has poses of its own.
   bool require_pose = false;
+  // A new goal goes out on the next poll() instead of waiting up to a period for its slot in
+  // the stream; the stream's schedule then starts again from it. Never closer together than
+  // min_setpoint_interval_s.
+  bool immediate_goals = true;
+  double min_setpoint_interval_s = 0.02;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.
@@ -91,6 +96,7 @@ enum class HoldReason : std::uint8_t {
   kNoFc,          // no HEARTBEAT from the autopilot yet, or none for heartbeat_timeout_s
   kPoseLost,      // poses stopped for pose_timeout_s after there had been one
   kWaitingForPose,  // require_pose and no pose yet
+  kOperator,      // the operator paused, stopped or has not started the mission
 };
 const char* toString(HoldReason reason) noexcept;
 
@@ -197,6 +203,10 @@ class FcLink {
   bool fcAlive(TimePoint now) const noexcept;
   // Why goals were held at the last poll() (kNone: streaming the goal).
   HoldReason holdReason() const noexcept { return hold_reason_; }
+  // The operator's hold (pause, stop, not started): goals are held like a lost link's.
+  void setOperatorHold(bool hold) noexcept { operator_hold_ = hold; }
+  // SYS_STATUS battery_remaining (%) from the autopilot, when it sent one it knows.
+  std::optional<int> battery() const noexcept { return battery_; }
   bool signingEnabled() const noexcept { return verifier_.enabled(); }
   FcLinkCounters counters() const noexcept;
   const FcLinkConfig& config() const noexcept { return config_; }
@@ -221,6 +231,7 @@ class FcLink {
 
   FcLinkConfig config_;
   std::chrono::nanoseconds setpoint_period_;
+  std::chrono::nanoseconds min_setpoint_interval_;
   std::chrono::nanoseconds heartbeat_period_;
   mavlink::DatagramParser parser_;
   mavlink::Sender sender_;
@@ -238,6 +249,10 @@ class FcLink {
   std::optional<Target> hold_;
   std::optional<Target> paused_hold_;  // where the vehicle holds while goals are paused
   HoldReason hold_reason_ = HoldReason::kNone;
+  bool operator_hold_ = false;
+  bool goal_fresh_ = false;  // set by setGoal, cleared by the setpoint that carries it
+  std::optional<TimePoint> last_setpoint_;
+  std::optional<int> battery_;
   bool had_pose_ = false;
   bool fc_was_alive_ = false;
   bool pose_lost_ = false;
