@@ -1,8 +1,10 @@
 # libFuzzer targets for topex's input adapters: MAVLink frames off the wire, signed frames, the
 # YAML config, VLP-16 packets and their assembly, registered-scan datagrams and their
-# reassembly, and world files (meshes, point clouds, OctoMap maps). A project of its own, configured with clang, so the normal gcc build never
-# sees it (bench/fuzz.sh configures, builds and runs it):
-#   cmake -S fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ && cmake --build build-fuzz
+# reassembly, and world files (meshes, point clouds, OctoMap maps). A project of its own,
+# configured with clang, so the normal gcc build never sees it (bench/fuzz.sh configures, builds
+# and runs it):
+#   cmake -S fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang
+#   cmake --build build-fuzz
 # It compiles the few sources each target needs straight from ../src, instrumented, rather than
 # the whole topex tree.
 cmake_minimum_required(VERSION 3.22)

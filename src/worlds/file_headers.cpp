@@ -169,9 +169,11 @@ void checkPlyHeader(const std::string& path) {
         std::string count_type, item_type;
         words >> count_type >> item_type;
         size_of(item_type);
-        element_bytes += ascii ? 2 : size_of(count_type);
+        const std::uint64_t count_bytes = size_of(count_type);
+        element_bytes += ascii ? 2 : count_bytes;
       } else {
-        element_bytes += ascii ? 2 : size_of(type);
+        const std::uint64_t bytes = size_of(type);
+        element_bytes += ascii ? 2 : bytes;
       }
     } else {
       bad("unknown line '" + key + "'");

@@ -45,6 +45,11 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
                  std::set<std::string>& dropped_seen, FileGeometry& out) {
   const aiMatrix4x4 transform = parent * node.mTransformation;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+    // Assimp's importers do not promise valid indices (aiProcess_ValidateDataStructure is not
+    // run: it rejects files we can read), so every index is checked here.
+    if (node.mMeshes[m] >= scene.mNumMeshes || scene.mMeshes[node.mMeshes[m]] == nullptr) {
+      fail(path, "node '" + std::string(node.mName.C_Str()) + "' names a mesh the file does not have");
+    }
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
     const std::string name = mesh.mName.C_Str();
     if (drop.count(name) != 0) {
@@ -57,6 +62,10 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
     // A NaN or infinite vertex (an OBJ "v nan 0 0", a PLY float, a node matrix) would poison
     // the grid's extent and every cell index computed from it.
     const auto vertex = [&](unsigned v) {
+      if (v >= mesh.mNumVertices || mesh.mVertices == nullptr) {
+        fail(path, "mesh '" + name + "': a face names vertex " + std::to_string(v) + " of " +
+                       std::to_string(mesh.mNumVertices));
+      }
       const Eigen::Vector3d p = toEigen(transform * mesh.mVertices[v]);
       if (!p.allFinite()) {
         fail(path, "mesh '" + name + "': vertex " + std::to_string(v) +
@@ -82,6 +91,7 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
     }
   }
   for (unsigned c = 0; c < node.mNumChildren; ++c) {
+    if (node.mChildren[c] == nullptr) continue;
     collectNode(path, scene, *node.mChildren[c], transform, drop, dropped_seen, out);
   }
 }

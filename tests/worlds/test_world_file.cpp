@@ -357,6 +357,18 @@ TEST_F(WorldFiles, PlyHeadersAreCheckedBeforeAssimpReadsThem) {
                                              "element vertex 1000000000\nproperty float x\n"
                                              "property float y\nproperty float z\nend_header\n0123");
   EXPECT_NE(loadError(specFor(many)).find("too short"), std::string::npos) << loadError(specFor(many));
+  // A property type Assimp does not know, a garbled vertex, a face naming vertex 8 of 8: the
+  // scene Assimp returned had a face index past its vertices, and collectNode read beyond them
+  // (a heap overflow under ASan). The header check rejects the type; collectNode checks indices.
+  const std::string bad_type = write(
+      "bad_type.ply",
+      std::string("ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty flo\xe1"
+                  "t y\nproperty float z\nelement face 12\nproperty list uchar int vertex_indices\n"
+                  "end_header\n1 0 0\n4 0 0\n0 3 0\n4 3 0\n0 0 2.4\n4 0 2.4\n0 3 2.4\n4\xce"
+                  " 3 2.4\n3 0 2 6\n3 0 6 4\n3 1 5 7\n3 1 7 3\n3 0 4 5\n3 0 5 1\n3 2 3 7\n3 2 7 6\n"
+                  "3 0 1 3\n3 0 3 2\n3 4 6 7\n3 4 7 8\n"));
+  EXPECT_NE(loadError(specFor(bad_type)).find("unknown property type"), std::string::npos)
+      << loadError(specFor(bad_type));
 }
 
 TEST_F(WorldFiles, TheStartSearchCostsTheGridNotTheSearchCube) {
