@@ -4,7 +4,6 @@
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
@@ -45,8 +44,8 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
                  std::set<std::string>& dropped_seen, FileGeometry& out) {
   const aiMatrix4x4 transform = parent * node.mTransformation;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
-    // Assimp's importers do not promise valid indices (aiProcess_ValidateDataStructure is not
-    // run: it rejects files we can read), so every index is checked here.
+    // Indices are checked here as well as by Assimp's validation: the loader's bounds must not
+    // rest on a third-party step.
     if (node.mMeshes[m] >= scene.mNumMeshes || scene.mMeshes[node.mMeshes[m]] == nullptr) {
       fail(path, "node '" + std::string(node.mName.C_Str()) + "' names a mesh the file does not have");
     }
@@ -55,7 +54,7 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
     if (drop.count(name) != 0) {
       dropped_seen.insert(name);
       for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-        if (mesh.mFaces[f].mNumIndices == 3) ++out.dropped_triangles;
+        if (mesh.mFaces[f].mNumIndices >= 3) out.dropped_triangles += mesh.mFaces[f].mNumIndices - 2;
       }
       continue;
     }
@@ -87,6 +86,12 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
         out.triangles.insert(out.triangles.end(), {a, b, b});
       } else if (face.mNumIndices == 1) {
         out.points.push_back(vertex(face.mIndices[0]));
+      } else if (face.mNumIndices > 3) {  // a polygon: a fan, exact for convex ones (scanned
+        const Eigen::Vector3d a = vertex(face.mIndices[0]);  // meshes are triangles anyway)
+        for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
+          out.triangles.insert(out.triangles.end(),
+                               {a, vertex(face.mIndices[k]), vertex(face.mIndices[k + 1])});
+        }
       }
     }
   }
@@ -102,7 +107,10 @@ FileGeometry readMesh(const WorldFileSpec& spec) {
   // The file's own frame: the up axis is the spec's business, not the COLLADA header's
   // (the shared mines' headers are wrong about it).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(spec.source, aiProcess_Triangulate);
+  // No post-processing: collectNode splits polygons itself. Assimp's triangulation step trips
+  // an ai_assert on some malformed PLY face lists, which aborts the process in Debian's build
+  // (fuzzing finding, fuzz/findings/README.md).
+  const aiScene* scene = importer.ReadFile(spec.source, 0);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     fail(spec.source, std::string("cannot read mesh: ") + importer.GetErrorString());
   }

@@ -371,6 +371,31 @@ TEST_F(WorldFiles, PlyHeadersAreCheckedBeforeAssimpReadsThem) {
       << loadError(specFor(bad_type));
 }
 
+TEST_F(WorldFiles, PolygonsAreSplitHereNotByAssimp) {
+  // A quad is two triangles, the way Assimp's triangulation made them.
+  topex::WorldFileStats stats;
+  topex::WorldFileSpec quad = specFor(write("quad.obj", objBox(kRoom.min(), kRoom.max()) +
+                                                        "v 1 1 1\nv 2 1 1\nv 2 2 1\nv 1 2 1\n"
+                                                        "f 9 10 11 12\n"));
+  topex::loadWorldFile(quad, &stats);
+  EXPECT_EQ(stats.triangles, 14u);
+  // Two face lists per face and a garbled tail: Assimp's triangulation step hit an ai_assert
+  // (numOut != mNumFaces) and aborted the process.
+  const std::string path = write("two_lists.ply", std::string(
+      "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 12\nproperty list uchar int vertex_i2\n"
+      "property list uchar int vertex_indices\nend_header\n0 0 0\n4 0 0\n0 3 0\n4 3 0\n"
+      "0 0 2.4\n4 0 2.4\n0 3 2.4\n4 3 2.4\n3 0 2 6\n3 0 6 4\n3 1 5 7\n3 1 7 3\n"
+      "3 0 4 5\n3 0 5 1\n3 2 3 7\n3 2 7 6\n3 0 7 3\n3 0 3 2\n3 4 6 7\n"
+      "3\x01""\x00"" 7 ndices\nend_header\n0 0 0\n4 0 0\n0 3 0\n4 3 0\n0 0 2.4\n"
+      "4 0 2.4\n0 3 2.4\n4 3 2.4\n3 0 2 6\n3 0 6 4\n3 1 5 7\n3 1 7 3\n3 0 4 5\n"
+      "3 0 5 1\n3 2 3 7\n3 2 7 6\n3 0 7 3\n3 0 3 2\n3 4 6 7\n3\x01""\x00"" 7 5\n", 509));
+  WorldFileSpec spec = specFor(path);
+  spec.resolution = 0.5;
+  const std::string m = loadError(spec);
+  EXPECT_TRUE(m == "no error" || m.find(path) != std::string::npos) << m;
+}
+
 TEST_F(WorldFiles, TheStartSearchCostsTheGridNotTheSearchCube) {
   // A 4 cm room at 1 cm cells: every candidate's 1 m clearance search used to visit 200³ cells,
   // mostly outside the 30³ grid (hours under ASan); now only the grid's cells count.
