@@ -167,8 +167,8 @@ CommandResult handleCommandLong(OperatorControl& control, const mavlink::Command
 // The COMMAND_ACK answering `event`, addressed back to its sender.
 mavlink::CommandAck makeCommandAck(const fc::CommandEvent& event, const CommandResult& result);
 // Encodes that COMMAND_ACK, unsigned, with `sender`'s next sequence number; returns the frame
-// size. On a link that signs its frames (FcLinkConfig::signing_key), or to keep one sequence per
-// component, the ACK from makeCommandAck() belongs in the link's own output instead.
+// size. On the daemon's link, hand makeCommandAck()'s ACK to FcLink::sendCommandAck() instead:
+// it goes out signed (when the link signs) and in the component's one sequence.
 std::size_t encodeCommandAck(const fc::CommandEvent& event, const CommandResult& result,
                              mavlink::Sender& sender, mavlink::FrameBuffer& out) noexcept;
 
