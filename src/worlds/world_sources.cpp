@@ -4,7 +4,6 @@
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
@@ -45,18 +44,27 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
                  std::set<std::string>& dropped_seen, FileGeometry& out) {
   const aiMatrix4x4 transform = parent * node.mTransformation;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+    // Indices are checked here as well as by Assimp's validation: the loader's bounds must not
+    // rest on a third-party step.
+    if (node.mMeshes[m] >= scene.mNumMeshes || scene.mMeshes[node.mMeshes[m]] == nullptr) {
+      fail(path, "node '" + std::string(node.mName.C_Str()) + "' names a mesh the file does not have");
+    }
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
     const std::string name = mesh.mName.C_Str();
     if (drop.count(name) != 0) {
       dropped_seen.insert(name);
       for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-        if (mesh.mFaces[f].mNumIndices == 3) ++out.dropped_triangles;
+        if (mesh.mFaces[f].mNumIndices >= 3) out.dropped_triangles += mesh.mFaces[f].mNumIndices - 2;
       }
       continue;
     }
     // A NaN or infinite vertex (an OBJ "v nan 0 0", a PLY float, a node matrix) would poison
     // the grid's extent and every cell index computed from it.
     const auto vertex = [&](unsigned v) {
+      if (v >= mesh.mNumVertices || mesh.mVertices == nullptr) {
+        fail(path, "mesh '" + name + "': a face names vertex " + std::to_string(v) + " of " +
+                       std::to_string(mesh.mNumVertices));
+      }
       const Eigen::Vector3d p = toEigen(transform * mesh.mVertices[v]);
       if (!p.allFinite()) {
         fail(path, "mesh '" + name + "': vertex " + std::to_string(v) +
@@ -78,10 +86,17 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
         out.triangles.insert(out.triangles.end(), {a, b, b});
       } else if (face.mNumIndices == 1) {
         out.points.push_back(vertex(face.mIndices[0]));
+      } else if (face.mNumIndices > 3) {  // a polygon: a fan, exact for convex ones (scanned
+        const Eigen::Vector3d a = vertex(face.mIndices[0]);  // meshes are triangles anyway)
+        for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
+          out.triangles.insert(out.triangles.end(),
+                               {a, vertex(face.mIndices[k]), vertex(face.mIndices[k + 1])});
+        }
       }
     }
   }
   for (unsigned c = 0; c < node.mNumChildren; ++c) {
+    if (node.mChildren[c] == nullptr) continue;
     collectNode(path, scene, *node.mChildren[c], transform, drop, dropped_seen, out);
   }
 }
@@ -92,7 +107,10 @@ FileGeometry readMesh(const WorldFileSpec& spec) {
   // The file's own frame: the up axis is the spec's business, not the COLLADA header's
   // (the shared mines' headers are wrong about it).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(spec.source, aiProcess_Triangulate);
+  // No post-processing: collectNode splits polygons itself. Assimp's triangulation step trips
+  // an ai_assert on some malformed PLY face lists, which aborts the process in Debian's build
+  // (fuzzing finding, fuzz/findings/README.md).
+  const aiScene* scene = importer.ReadFile(spec.source, 0);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     fail(spec.source, std::string("cannot read mesh: ") + importer.GetErrorString());
   }
