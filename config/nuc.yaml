@@ -9,7 +9,7 @@
 # at normal priority and the daemon says so once (stats JSON: threads.*.fifo_error).
 
 daemon:
-  sensor: sim              # sim: the built-in simulator in real time
+  sensor: sim              # sim (the built-in simulator in real time) | vlp16 | scan | replay
   world: cave              # sim: world name or file
   duration: 0              # s; 0 = until SIGINT/SIGTERM
   stats: ""                # stats JSON written at stop; "" = none
@@ -37,6 +37,34 @@ daemon:
     # signing_key: /etc/topex/mavlink.key
     # signing_link_id: 0
     # accept_unsigned: false  # true lets unsigned frames in too: only while moving a fleet to signing
+  sensor_input:            # vlp16 / scan: the sensor on the network
+    bind: ""               # "" = 127.0.0.1:2368 (vlp16) or 127.0.0.1:2369 (scan); 0.0.0.0:2368 for a real VLP-16
+    max_range_m: 100       # returns farther are dropped (the VLP-16's rated range)
+    min_range_m: 0.5       # returns nearer are the airframe
+    point_stride: 1        # keep every n-th return (a 0.2° rotation is 28,800)
+    mount_x: 0             # m, sensor origin in the body frame (FLU)
+    mount_y: 0
+    mount_z: 0
+    mount_roll_deg: 0      # sensor frame -> body frame
+    mount_pitch_deg: 0
+    mount_yaw_deg: 0
+    pose_wait_s: 0.1       # a finished rotation waits this long for a pose past its end
+    max_pose_gap_s: 0.1    # no interpolation across a longer gap between autopilot poses
+    scan_timeout_s: 0.5    # scan: a scan's chunks must arrive within this
+  record_dir: ""           # "" = no recording; else every inbound datagram (docs/recording.md)
+  record_max_file_mb: 256
+  record_max_files: 8
+  replay_dir: ""           # sensor replay: the recording to play
+  replay_speed: 1
+  # The operator's controls (docs/control-socket.md).
+  wait_for_start: false    # true: hold until topex ctl start / MAV_CMD_MISSION_START
+  mission_time_budget_s: 0 # 0 = none; then home
+  battery_return_percent: 0  # 0 = off; at or below (SYS_STATUS), home
+  home_when_complete: true
+  home_reached_distance: 1 # m
+  control_socket: ""       # "" = $XDG_RUNTIME_DIR/topexd.sock, else /run/topexd/control.sock
+  control_group: ""        # "" = the daemon's user only (0600); a group gets 0660
+  status_summary_period_s: 10
   end_to_end_budget_ms: 100  # scan sensor stamp -> setpoint on the wire
   pipeline: staged         # staged: a thread per stage (DESIGN.md); serial: one planning thread
   stages:

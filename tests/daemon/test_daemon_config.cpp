@@ -105,6 +105,39 @@ TEST(DaemonConfig, ErrorsNameTheKeyAndTheReason) {
   EXPECT_NE(errorOf("daemon: {fc: {bind: [}\n").find("test.yaml: line "), std::string::npos);
 }
 
+TEST(DaemonConfig, SensorRecordingAndOperatorKeys) {
+  const DaemonConfig c = parseDaemonConfig(
+      "daemon:\n  sensor: vlp16\n  sensor_input: {bind: '0.0.0.0:2368', point_stride: 2, "
+      "mount_z: 0.1, mount_yaw_deg: 90, min_range_m: 0.3}\n  record_dir: /tmp/rec\n"
+      "  wait_for_start: true\n  mission_time_budget_s: 600\n  battery_return_percent: 25\n"
+      "  control_socket: /tmp/x.sock\n",
+      "test.yaml");
+  EXPECT_EQ(c.sensor, "vlp16");
+  EXPECT_EQ(sensorBind(c), "0.0.0.0:2368");
+  EXPECT_EQ(c.sensor_input.point_stride, 2);
+  EXPECT_DOUBLE_EQ(c.sensor_input.mount_yaw_deg, 90.0);
+  EXPECT_EQ(c.record_dir, "/tmp/rec");
+  EXPECT_TRUE(c.wait_for_start);
+  EXPECT_EQ(c.battery_return_percent, 25);
+  EXPECT_EQ(c.control_socket, "/tmp/x.sock");
+  DaemonConfig scan;
+  scan.sensor = "scan";
+  EXPECT_EQ(sensorBind(scan), "127.0.0.1:2369");  // each kind has its default port
+
+  expectError("daemon: {sensor: replay}\n", "daemon.replay_dir", "needs the recording");
+  expectError("daemon: {record_dir: /tmp/r}\n", "daemon.record_dir", "only a network sensor");
+  expectError("daemon: {sensor: scan, sensor_input: {bind: 'nowhere'}}\n",
+              "daemon.sensor_input.bind", "HOST:PORT");
+  expectError("daemon: {sensor_input: {point_stride: 0}}\n", "daemon.sensor_input.point_stride",
+              "must be in");
+  expectError("daemon: {sensor: vlp16, sensor_input: {min_range_m: 5, max_range_m: 2}}\n",
+              "daemon.sensor_input.min_range_m", "less than max_range_m");
+  expectError("daemon: {replay_speed: 0}\n", "daemon.replay_speed", "must be in");
+  expectError("daemon: {battery_return_percent: 101}\n", "daemon.battery_return_percent",
+              "must be in");
+  expectError("daemon: {wait_for_start: maybe}\n", "daemon.wait_for_start", "");
+}
+
 namespace fs = std::filesystem;
 
 std::string writeTemp(const std::string& name, const std::string& text) {

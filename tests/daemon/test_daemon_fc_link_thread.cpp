@@ -34,6 +34,7 @@ class NoPlans final : public Pipeline {
   void start() override {}
   void stop() override {}
   bool pushScan(ScanMessage&&) override { return false; }
+  void requestHome(const std::optional<Eigen::Vector3d>&) override {}
   bool latestPlan(PlanReader, PlanMessage&) override { return false; }
   PipelineStats stats() const override { return {}; }
 };
