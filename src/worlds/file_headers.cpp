@@ -1,19 +1,23 @@
 // Header checks for the point-cloud and mesh formats whose libraries trust their headers, run
 // before the bytes are handed over (fuzzing findings, fuzz/findings/README.md): PCL's PCD
 // reader crashes on an empty file and allocates for a POINTS count the data cannot hold;
-// Assimp's PLY reader loops, growing without bound, on a header without end_header.
+// Assimp's PLY reader loops, growing without bound, on a header without end_header; its
+// COLLADA reader allocates gigabytes for an index list with a stray character in it.
 
 #include "world_sources.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace topex::worlds_detail {
@@ -186,6 +190,34 @@ void checkPlyHeader(const std::string& path) {
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
   const std::uint64_t body = !ec && file_bytes > header_bytes ? file_bytes - header_bytes : 0;
   if (min_body > body + 1) bad("the data is too short for the elements the header declares");
+}
+
+void checkColladaLists(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The number lists: what Assimp parses with atoi/atof, sizing arrays from what it reads.
+  for (const std::string tag : {"p", "vcount", "v", "float_array", "int_array"}) {
+    const std::string open = "<" + tag;
+    for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+      const std::size_t after = at + open.size();
+      const auto space = [&](std::size_t i) {
+        return std::isspace(static_cast<unsigned char>(text[i])) != 0;
+      };
+      if (after >= text.size() || (text[after] != '>' && !space(after))) {
+        continue;  // <param, <polylist, <vertices: another element
+      }
+      const std::size_t begin = text.find('>', after);
+      const std::size_t end = begin == std::string::npos ? begin : text.find('<', begin);
+      if (end == std::string::npos) fail(path, "COLLADA: <" + tag + "> is not closed");
+      for (std::size_t i = begin + 1; i < end; ++i) {
+        const char c = text[i];
+        if (!std::isdigit(static_cast<unsigned char>(c)) && !space(i) &&
+            std::string_view("+-.eE").find(c) == std::string_view::npos) {
+          fail(path, "COLLADA: <" + tag + "> holds a character that is not part of a number");
+        }
+      }
+    }
+  }
 }
 
 }  // namespace topex::worlds_detail

@@ -104,6 +104,7 @@ void collectNode(const std::string& path, const aiScene& scene, const aiNode& no
 FileGeometry readMesh(const WorldFileSpec& spec) {
   Assimp::Importer importer;
   if (lowerExtension(spec.source) == ".ply") checkPlyHeader(spec.source);
+  if (lowerExtension(spec.source) == ".dae") checkColladaLists(spec.source);
   // The file's own frame: the up axis is the spec's business, not the COLLADA header's
   // (the shared mines' headers are wrong about it).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);

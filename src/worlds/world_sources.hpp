@@ -34,10 +34,12 @@ struct FileGeometry {
 // through OctoMap); throws WorldLoadError when it cannot or when the file holds nothing.
 FileGeometry readGeometry(const WorldFileSpec& spec);
 
-// Check a PCD or PLY file's header against the file before PCL or Assimp reads it; throw
+// Check a PCD, PLY or COLLADA file before PCL or Assimp reads it; throw
 // WorldLoadError naming what is wrong (file_headers.cpp).
 void checkPcdHeader(const std::string& path);
 void checkPlyHeader(const std::string& path);
+// A COLLADA file's number lists (<p>, <vcount>, <v>, <float_array>, <int_array>) hold numbers.
+void checkColladaLists(const std::string& path);
 
 // Marks solid every cell whose centre lies within `radius` of the triangle (m, world frame).
 void stampTriangle(VoxelWorld& world, const Eigen::Vector3d& a, const Eigen::Vector3d& b,

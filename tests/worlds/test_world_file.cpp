@@ -396,6 +396,19 @@ TEST_F(WorldFiles, PolygonsAreSplitHereNotByAssimp) {
   EXPECT_TRUE(m == "no error" || m.find(path) != std::string::npos) << m;
 }
 
+TEST_F(WorldFiles, ColladaNumberListsAreCheckedBeforeAssimpReadsThem) {
+  // A '%' among a <p> list's indices made Assimp's COLLADA reader ask for 2.4 GB.
+  const std::string dae = write("stray.dae",
+      "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\"><library_geometries>"
+      "<geometry id=\"g\"><mesh><source id=\"s\"><float_array id=\"a\" count=\"9\">"
+      "0 0 0 1 0 0 0 1 0</float_array></source><vertices id=\"v\"><input semantic=\"POSITION\" "
+      "source=\"#s\"/></vertices><triangles count=\"1\"><input semantic=\"VERTEX\" "
+      "source=\"#v\" offset=\"0\"/><p>0 % 2</p></triangles></mesh></geometry>"
+      "</library_geometries></COLLADA>\n");
+  EXPECT_NE(loadError(specFor(dae)).find("COLLADA: <p> holds a character"), std::string::npos)
+      << loadError(specFor(dae));
+}
+
 TEST_F(WorldFiles, TheStartSearchCostsTheGridNotTheSearchCube) {
   // A 4 cm room at 1 cm cells: every candidate's 1 m clearance search used to visit 200³ cells,
   // mostly outside the 30³ grid (hours under ASan); now only the grid's cells count.
