@@ -67,7 +67,8 @@ if [ "$mode" = asan ]; then
   sanitized address,undefined build-asan "${asan_targets[@]}" "${asan_more_targets[@]}"
 fi
 if [ "$mode" = all ]; then
-  bench/fuzz.sh --seconds 15 || failed+=("fuzz smoke")
+  # 15 s per target, 10 s for the world-file targets (slow per input: Assimp, PCL, OctoMap).
+  bench/fuzz.sh --seconds 15 --world-seconds 10 || failed+=("fuzz smoke")
 fi
 if [ "$mode" = tsan ] || [ "$mode" = asan ]; then
   ((${#failed[@]} == 0))
