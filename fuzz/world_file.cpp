@@ -47,8 +47,13 @@ std::filesystem::path scratchDir() {
   std::error_code ec;
   const std::filesystem::path base =
       std::filesystem::is_directory(shm, ec) ? shm : std::filesystem::temp_directory_path();
-  const std::filesystem::path dir = base / ("topex_fuzz_world_" + std::to_string(::getpid()));
+  static const std::filesystem::path dir =
+      base / ("topex_fuzz_world_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
+  std::atexit([] {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+  });
   return dir;
 }
 
