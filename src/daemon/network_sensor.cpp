@@ -156,7 +156,7 @@ void NetworkSensor::takePoses() {
     sensors::PoseSample s;
     s.stamp_s = seconds(p.received) - *offset_s_;
     s.position = p.position_enu;
-    s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(p.yaw_enu, Eigen::Vector3d::UnitZ()));
+    s.orientation = p.orientation_enu;
     assembler_.addPose(s);
   }
 }

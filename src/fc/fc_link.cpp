@@ -212,6 +212,7 @@ void FcLink::onOdometry(const mav::Odometry& m, TimePoint now) {
   p.position_enu = nedToEnu(ned);
   p.yaw_enu = yawNedToEnu(yawFromQuaternionNed(m.q[0], m.q[1], m.q[2], m.q[3]));
   p.has_yaw = true;
+  p.orientation_enu = attitudeNedFrdToEnuFlu(Eigen::Quaterniond(m.q[0], m.q[1], m.q[2], m.q[3]));
   p.source = PoseSource::kOdometry;
   p.received = now;
   p.fc_time_us = m.time_usec;
@@ -239,6 +240,7 @@ void FcLink::onLocalPosition(const mav::LocalPositionNed& m, TimePoint now) {
   p.position_enu = nedToEnu(ned);
   p.has_yaw = attitude_yaw_enu_.has_value();
   p.yaw_enu = attitude_yaw_enu_.value_or(0.0);
+  p.orientation_enu = attitude_enu_.value_or(Eigen::Quaterniond::Identity());
   p.source = PoseSource::kLocalPositionNed;
   p.received = now;
   p.fc_time_us = std::uint64_t{m.time_boot_ms} * 1000;
@@ -288,9 +290,14 @@ void FcLink::onAttitude(const mav::Attitude& m) {
   }
   ++counters_.attitudes;
   attitude_yaw_enu_ = yawNedToEnu(m.yaw);
+  // Roll and pitch where they are numbers; a heading alone is taken as level flight.
+  const bool tilt = std::isfinite(m.roll) && std::isfinite(m.pitch);
+  attitude_enu_ = attitudeNedFrdToEnuFlu(
+      attitudeFromEulerNed(tilt ? m.roll : 0.0, tilt ? m.pitch : 0.0, m.yaw));
   if (pose_ && pose_->source == PoseSource::kLocalPositionNed) {
     pose_->yaw_enu = *attitude_yaw_enu_;
     pose_->has_yaw = true;
+    pose_->orientation_enu = *attitude_enu_;
   }
 }
 

@@ -178,6 +178,7 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
       p.position_enu = at;
       p.yaw_enu = yaw;
       p.has_yaw = true;
+      p.orientation_enu = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
       p.received = clock.now();
       pending.push_back(p);
     }

@@ -530,7 +530,11 @@ TEST(FcLinkHold, AutopilotSilenceHoldsAndTheLinkResumesByItself) {
 // ---- NaN and inf never reach the wire -----------------------------------------------------
 
 TEST(FcLinkFinite, NoSetpointEverCarriesNanOrInf) {
-  FcLink link;
+  // The stream's own slots only (a new goal every poll would otherwise go out every poll), so
+  // that the count below is the 10 Hz stream's.
+  FcLinkConfig config;
+  config.immediate_goals = false;
+  FcLink link(config);
   Peer fc;
   std::mt19937 rng(17);
   const float bad[] = {kNaN, kInf, -kInf, 1e30f};

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <vector>
 
 #include "topex/fc/fc_link.hpp"
@@ -84,9 +85,9 @@ struct LiveLink {
 
 TEST(FcLinkOperator, ANewGoalGoesOutAtOnceNotAtItsSlot) {
   LiveLink l;  // 10 Hz stream: the next slot is 100 ms after the first setpoint
-  l.step(10ms);
+  l.step(30ms);
   ASSERT_TRUE(l.link.setGoal(Eigen::Vector3d(1, 2, 3), 0.0));
-  const auto now = l.step(5ms);  // 15 ms in: far from the next slot
+  const auto now = l.step(5ms);  // 35 ms in: far from the next slot, past the 20 ms minimum
   ASSERT_EQ(now.size(), 1u);
   EXPECT_TRUE(now[0].isApprox(Eigen::Vector3d(1, 2, 3), 1e-5));
   // The same goal again is not new: nothing until the stream's own slot, 100 ms after.
@@ -145,6 +146,55 @@ TEST(FcLinkOperator, SysStatusGivesTheBatteryWhenTheAutopilotKnowsIt) {
   s.battery_remaining = 42;
   l.link.onDatagram(l.ap.frame(s), l.now);
   EXPECT_EQ(l.link.battery(), 42);
+}
+
+}  // namespace
+}  // namespace topex::fc
+
+namespace topex::fc {
+namespace {
+
+TEST(FcLinkAttitude, OdometryGivesTheFullAttitudeInEnuFlu) {
+  LiveLink l;
+  // Facing east (NED yaw +90°), nose up 10° (FRD pitch +10°).
+  const double yaw = std::numbers::pi / 2, pitch = 10.0 * std::numbers::pi / 180.0;
+  const Eigen::Quaterniond q = attitudeFromEulerNed(0.0, pitch, yaw);
+  mav::Odometry o;
+  o.time_usec = 5'000'000;
+  o.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),
+         static_cast<float>(q.z())};
+  o.frame_id = mav::kMavFrameLocalNed;
+  o.child_frame_id = mav::kMavFrameBodyFrd;
+  l.link.onDatagram(l.ap.frame(o), l.now + 10ms);
+  ASSERT_TRUE(l.link.pose().has_value());
+  const Eigen::Quaterniond r = l.link.pose()->orientation_enu;
+  // Forward (FLU x) points east and up; left (FLU y) points north; up stays mostly up.
+  const Eigen::Vector3d forward = r * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(forward.x(), std::cos(pitch), 1e-5);
+  EXPECT_NEAR(forward.y(), 0.0, 1e-5);
+  EXPECT_NEAR(forward.z(), std::sin(pitch), 1e-5);
+  const Eigen::Vector3d left = r * Eigen::Vector3d::UnitY();
+  EXPECT_NEAR(left.y(), 1.0, 1e-5);
+  EXPECT_NEAR(l.link.pose()->yaw_enu, 0.0, 1e-5);  // east is ENU yaw 0
+}
+
+TEST(FcLinkAttitude, AttitudeRollTiltsTheLocalPositionPose) {
+  FcLinkConfig c;
+  c.odometry_preference_s = 0.0;
+  LiveLink l(c);
+  const double roll = 15.0 * std::numbers::pi / 180.0;  // right wing down (FRD)
+  mav::Attitude a;
+  a.roll = static_cast<float>(roll);
+  a.yaw = 0.0f;  // facing north
+  l.link.onDatagram(l.ap.frame(a), l.now + 10ms);
+  mav::LocalPositionNed lp{2000, 1.0f, 2.0f, -3.0f, 0, 0, 0};
+  l.link.onDatagram(l.ap.frame(lp), l.now + 2s);  // after the odometry preference lapsed
+  ASSERT_TRUE(l.link.pose().has_value());
+  ASSERT_EQ(l.link.pose()->source, PoseSource::kLocalPositionNed);
+  // Facing north, right wing down: the body's left (FLU y, pointing west) tilts up.
+  const Eigen::Vector3d left = l.link.pose()->orientation_enu * Eigen::Vector3d::UnitY();
+  EXPECT_NEAR(left.x(), -std::cos(roll), 1e-5);
+  EXPECT_NEAR(left.z(), std::sin(roll), 1e-5);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // everything this class takes or gives is ENU (z up), everything on the wire is NED.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -84,6 +85,9 @@ struct VehiclePose {
   Eigen::Vector3d position_enu = Eigen::Vector3d::Zero();  // m
   double yaw_enu = 0.0;  // rad in (-π, π], counter-clockwise from east
   bool has_yaw = false;  // false for LOCAL_POSITION_NED until an ATTITUDE arrives
+  // Body (FLU) to ENU: roll and pitch too, which a LiDAR's points need; level at yaw_enu
+  // (identity without a yaw) when the autopilot gave only a heading.
+  Eigen::Quaterniond orientation_enu = Eigen::Quaterniond::Identity();
   PoseSource source = PoseSource::kLocalPositionNed;
   TimePoint received{};          // local time of the datagram it came in
   std::uint64_t fc_time_us = 0;  // the autopilot's stamp (time_usec, or time_boot_ms × 1000)
@@ -245,6 +249,7 @@ class FcLink {
   std::optional<mavlink::Heartbeat> fc_heartbeat_;
   std::optional<VehiclePose> pose_;
   std::optional<double> attitude_yaw_enu_;
+  std::optional<Eigen::Quaterniond> attitude_enu_;  // from ATTITUDE, body FLU to ENU
   std::optional<Target> goal_;
   std::optional<Target> hold_;
   std::optional<Target> paused_hold_;  // where the vehicle holds while goals are paused

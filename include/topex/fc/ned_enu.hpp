@@ -4,6 +4,7 @@
 // Both maps are their own inverse up to the yaw wrap.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 
@@ -35,6 +36,23 @@ inline double yawEnuToNed(double yaw_enu) noexcept {
 // unnormalised form keeps it scale-invariant, so a slightly off-unit quaternion is fine.
 inline double yawFromQuaternionNed(double w, double x, double y, double z) noexcept {
   return std::atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z);
+}
+
+// The attitude as a body-to-world rotation, from the autopilot's (body FRD to NED) to the
+// planner's (body FLU to ENU): the same physical orientation in the other two frames.
+inline Eigen::Quaterniond attitudeNedFrdToEnuFlu(const Eigen::Quaterniond& ned_frd) noexcept {
+  Eigen::Matrix3d enu_ned;
+  enu_ned << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  const Eigen::Matrix3d frd_flu = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  Eigen::Quaterniond q(enu_ned * ned_frd.normalized().toRotationMatrix() * frd_flu);
+  return q.normalized();
+}
+
+// Body FRD to NED from ATTITUDE's Euler angles (rad; yaw about down, then pitch, then roll).
+inline Eigen::Quaterniond attitudeFromEulerNed(double roll, double pitch, double yaw) noexcept {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
 }
 
 }  // namespace topex::fc
