@@ -75,7 +75,9 @@ bool SerialPipeline::step() {
     shed_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
-  const double t = std::chrono::duration<double>(current_.stamp - t0_).count();
+  // The planner's clock is the sensor's (Scan::stamp), not the arrival time, so that a replay
+  // cuts the same planning periods as the flight did.
+  const double t = current_.scan.stamp;
   PlanOutput plan = explorer_.step(current_.scan, current_.pose, t);
   const bool toggled = home_.poll();
   if (home_.active()) {

@@ -100,10 +100,6 @@ bool StagedPipeline::latestPlan(PlanReader reader, PlanMessage& out) {
   return plans_.latest(reader, out);
 }
 
-double StagedPipeline::seconds(rt::TimePoint t) const {
-  return std::chrono::duration<double>(t - t0_).count();
-}
-
 bool StagedPipeline::ingestStep() {
   if (!scans_.try_pop(scan_)) return false;
   const rt::TimePoint start = clock_.now();
@@ -125,6 +121,9 @@ bool StagedPipeline::ingestStep() {
     thin(scan_.scan.points, config_.degrade_point_stride);
     degraded_.fetch_add(1, std::memory_order_relaxed);
   }
+  // The planner's clock is the sensor's (Scan::stamp), not the arrival time, so that a replay
+  // cuts the same planning periods as the flight did.
+  const double t = scan_.scan.stamp;
   map_.insertScan(scan_.scan.points, scan_.scan.origin);
   // Degradation answers the scans' own cost; the period's snapshot copy below is paid once per
   // period whatever the scans hold, and thinning a scan would not make it cheaper.
@@ -140,7 +139,6 @@ bool StagedPipeline::ingestStep() {
   poses_.push(PoseMessage{pose, stamp, seq});
   planning_bell_.ring();
 
-  const double t = seconds(stamp);
   if (t - last_period_time_ >= params_.planning_period) {
     last_period_time_ = t;
     next_period_.map = std::make_shared<const OccupancyMap>(map_.copy());

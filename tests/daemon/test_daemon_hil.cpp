@@ -184,17 +184,17 @@ TEST(DaemonHil, SimulatorServesTheDaemonOverUdpAndTheVehicleExplores) {
   EXPECT_TRUE(rs["replay"]["finished"].get<bool>());
   EXPECT_EQ(rs["replay"]["sent"], s["recording"]["recorded"]);
   EXPECT_EQ(rs["sensor_input"]["rejected"].get<std::uint64_t>(), 0u);
-  // Stated tolerance (docs/recording.md): replayed and live setpoints within 0.5 m of each other
-  // for 90 % of them and 1.5 m for all (thread timing may shift a re-plan by a scan; measured
-  // 0.15-0.35 m and 0.4-0.9 m).
+  // Stated tolerance (docs/recording.md): replayed and live setpoints within 0.1 m of each other
+  // for 90 % of them and 0.5 m for all (measured: 0 and 0.02 m; the planner runs on the
+  // sensor's own clock, so a replay cuts the same planning periods).
   const std::vector<Eigen::Vector3d> live = readSetpoints(run + "/setpoints.csv");
   ASSERT_GT(live.size(), 200u);
   ASSERT_GT(replayed.size(), 200u);
   const char* direction[] = {"replayed to live", "live to replayed"};
   int which = 0;
   for (const auto& d : {nearestDistances(replayed, live), nearestDistances(live, replayed)}) {
-    EXPECT_LT(d[d.size() * 9 / 10], 0.5) << direction[which] << ", of " << d.size();
-    EXPECT_LT(d.back(), 1.5) << direction[which] << ", of " << d.size();
+    EXPECT_LT(d[d.size() * 9 / 10], 0.1) << direction[which] << ", of " << d.size();
+    EXPECT_LT(d.back(), 0.5) << direction[which] << ", of " << d.size();
     std::printf("setpoints %s: p90 %.3f m, max %.3f m over %zu\n", direction[which],
                 d[d.size() * 9 / 10], d.back(), d.size());
     ++which;

@@ -93,7 +93,6 @@ class StagedPipeline final : public Pipeline {
   bool graphStep();
   bool planningStep();
   void publish(const Pose& pose, rt::TimePoint origin, std::uint64_t seq);
-  double seconds(rt::TimePoint t) const;
 
   const ExplorerParams params_;
   const DaemonConfig& config_;
