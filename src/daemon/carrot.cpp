@@ -6,8 +6,20 @@
 
 namespace topex::daemon {
 
+namespace {
+
+// Distance from `p` to the segment a-b.
+double toSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 1e-18 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+}  // namespace
+
 Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& position,
-                   double current_yaw, double lookahead) {
+                   double current_yaw, double lookahead, double max_corner_cut) {
   Carrot c{position, current_yaw};
   if (path.empty()) return c;
   Eigen::Vector3d target = path.front();
@@ -15,6 +27,7 @@ Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector
     // Arc length of the closest point over every segment.
     double best = std::numeric_limits<double>::infinity();
     double best_s = 0.0;
+    std::size_t best_i = 0;
     double s = 0.0;
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
       const Eigen::Vector3d d = path[i + 1] - path[i];
@@ -24,18 +37,36 @@ Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector
       if (dist < best) {
         best = dist;
         best_s = s + t * len;
+        best_i = i;
       }
       s += len;
     }
     double want = std::min(best_s + std::max(lookahead, 0.0), s);
     target = path.back();
+    std::size_t target_i = path.size() - 1;  // the last waypoint before the target
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
       const double len = (path[i + 1] - path[i]).norm();
       if (want <= len) {
         target = len > 1e-9 ? path[i] + (want / len) * (path[i + 1] - path[i]) : path[i];
+        target_i = i;
         break;
       }
       want -= len;
+    }
+    // Waypoints passed on the way to the target, first to last: the target comes back to the
+    // first one the chord would cut by more than max_corner_cut.
+    for (std::size_t k = best_i + 1; k <= target_i && k < path.size(); ++k) {
+      if (toSegment(path[k], position, target) > max_corner_cut) {
+        target = path[k];
+        // The same check for the waypoints before it, against the shorter chord.
+        for (std::size_t j = best_i + 1; j < k; ++j) {
+          if (toSegment(path[j], position, target) > max_corner_cut) {
+            target = path[j];
+            break;
+          }
+        }
+        break;
+      }
     }
   }
   c.position = target;

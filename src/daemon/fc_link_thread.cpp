@@ -34,7 +34,9 @@ fc::FcLinkConfig linkConfig(const DaemonConfig& daemon) {
   c.setpoint_rate_hz = f.setpoint_rate_hz;
   c.heartbeat_rate_hz = f.heartbeat_rate_hz;
   c.heartbeat_timeout_s = f.heartbeat_timeout_s;
-  c.gcs_sysids.assign(f.gcs_sysids.begin(), f.gcs_sysids.end());
+  // Element by element: GCC 12's -O3 misjudges a converting vector::assign as an overflow.
+  c.gcs_sysids.clear();
+  for (const int id : f.gcs_sysids) c.gcs_sysids.push_back(static_cast<std::uint8_t>(id));
   c.pose_timeout_s = f.pose_timeout_s;
   c.max_pose_jump_m = f.max_pose_jump_m;
   c.max_pose_speed_mps = f.max_pose_speed_mps;

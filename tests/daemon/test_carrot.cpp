@@ -27,9 +27,21 @@ TEST(Carrot, LeadsAlongTheSegmentAndFacesIt) {
   EXPECT_NEAR(c.yaw, std::atan2(-0.2, 1.5), 1e-9);
 }
 
+TEST(Carrot, StopsAtASharpCornerRatherThanCutIt) {
+  const std::vector<V> path{V(0, 0, 1), V(4, 0, 1), V(4, 4, 1)};
+  // From 0.5 m before a right-angle turn, the carrot 1.5 m on would put the chord 0.45 m inside
+  // the corner: it waits at the corner instead.
+  const Carrot corner = carrotAlong(path, V(3.5, 0, 1), 0.0, 1.5);
+  EXPECT_TRUE(corner.position.isApprox(V(4, 0, 1), 1e-9)) << corner.position.transpose();
+  // A gentle bend (the chord within 0.2 m of it) is taken in one go.
+  const std::vector<V> bend{V(0, 0, 1), V(4, 0, 1), V(8, 0.3, 1)};
+  const Carrot on = carrotAlong(bend, V(3.5, 0, 1), 0.0, 1.5);
+  EXPECT_GT(on.position.x(), 4.5) << on.position.transpose();
+}
+
 TEST(Carrot, WrapsRoundCornersAndStopsAtTheEnd) {
   const std::vector<V> path{V(0, 0, 1), V(4, 0, 1), V(4, 4, 1)};
-  const Carrot corner = carrotAlong(path, V(3.5, 0, 1), 0.0, 1.5);
+  const Carrot corner = carrotAlong(path, V(3.5, 0, 1), 0.0, 1.5, /*max_corner_cut=*/10.0);
   EXPECT_TRUE(corner.position.isApprox(V(4, 1, 1), 1e-9)) << corner.position.transpose();
   const Carrot end = carrotAlong(path, V(4, 3.5, 1), 0.0, 1.5);
   EXPECT_TRUE(end.position.isApprox(V(4, 4, 1), 1e-9));

@@ -17,7 +17,10 @@ struct Carrot {
 // The point `lookahead` metres of arc length along `path` beyond the path point closest to
 // `position` (clamped to the path's end), facing from `position` toward it; with less than
 // 0.2 m to go horizontally the yaw is `current_yaw`. An empty path holds at `position`.
+// The straight line from the vehicle to the carrot passes no waypoint between them farther
+// than `max_corner_cut`: at a sharper turn the carrot stops at the corner, since the planner's
+// clearance from the walls holds along its path, not along a chord across the bend.
 Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& position,
-                   double current_yaw, double lookahead);
+                   double current_yaw, double lookahead, double max_corner_cut = 0.2);
 
 }  // namespace topex::daemon
