@@ -18,6 +18,27 @@ double toSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen
 
 }  // namespace
 
+PathProjection projectOnPath(const std::vector<Eigen::Vector3d>& path,
+                             const Eigen::Vector3d& position) {
+  PathProjection p;
+  double best = std::numeric_limits<double>::infinity();
+  double s = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::Vector3d d = path[i + 1] - path[i];
+    const double len = d.norm();
+    const double t = len > 1e-9 ? std::clamp((position - path[i]).dot(d) / (len * len), 0.0, 1.0) : 0.0;
+    const double dist = (path[i] + t * d - position).norm();
+    if (dist < best) {
+      best = dist;
+      p.arc_length = s + t * len;
+      p.segment = i;
+    }
+    s += len;
+  }
+  p.total_length = s;
+  return p;
+}
+
 Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& position,
                    double current_yaw, double lookahead, double max_corner_cut) {
   Carrot c{position, current_yaw};
@@ -25,23 +46,9 @@ Carrot carrotAlong(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector
   Eigen::Vector3d target = path.front();
   if (path.size() > 1) {
     // Arc length of the closest point over every segment.
-    double best = std::numeric_limits<double>::infinity();
-    double best_s = 0.0;
-    std::size_t best_i = 0;
-    double s = 0.0;
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      const Eigen::Vector3d d = path[i + 1] - path[i];
-      const double len = d.norm();
-      const double t = len > 1e-9 ? std::clamp((position - path[i]).dot(d) / (len * len), 0.0, 1.0) : 0.0;
-      const double dist = (path[i] + t * d - position).norm();
-      if (dist < best) {
-        best = dist;
-        best_s = s + t * len;
-        best_i = i;
-      }
-      s += len;
-    }
-    double want = std::min(best_s + std::max(lookahead, 0.0), s);
+    const PathProjection on = projectOnPath(path, position);
+    const std::size_t best_i = on.segment;
+    double want = std::min(on.arc_length + std::max(lookahead, 0.0), on.total_length);
     target = path.back();
     std::size_t target_i = path.size() - 1;  // the last waypoint before the target
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {

@@ -1,7 +1,8 @@
 #include "topex/daemon/sim_sensor.hpp"
 
+#include "topex/daemon/carrot.hpp"
+
 #include <algorithm>
-#include <limits>
 #include <vector>
 #include <chrono>
 #include <cmath>
@@ -20,19 +21,8 @@ rt::Duration fromSeconds(double s) {
 std::vector<Eigen::Vector3d> remainingPath(const std::vector<Eigen::Vector3d>& path,
                                            const Eigen::Vector3d& position) {
   if (path.size() < 2) return path;
-  std::size_t best = 0;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const Eigen::Vector3d ab = path[i + 1] - path[i];
-    const double len2 = ab.squaredNorm();
-    const double u = len2 > 0.0 ? std::clamp((position - path[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    const double d = (path[i] + u * ab - position).squaredNorm();
-    if (d < best_d) {
-      best_d = d;
-      best = i;
-    }
-  }
-  return {path.begin() + static_cast<std::ptrdiff_t>(best) + 1, path.end()};
+  const std::size_t segment = projectOnPath(path, position).segment;
+  return {path.begin() + static_cast<std::ptrdiff_t>(segment) + 1, path.end()};
 }
 
 // How far behind the clock the loop may fall before it stops catching up step by step.

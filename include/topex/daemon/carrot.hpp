@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <vector>
 
 namespace topex::daemon {
@@ -13,6 +14,16 @@ struct Carrot {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // ENU, m
   double yaw = 0.0;                                    // ENU, rad: facing along the path
 };
+
+// Where `position` projects onto the polyline `path` (at least two points): the segment
+// path[segment] → path[segment + 1] holding the closest point, and that point's arc length.
+struct PathProjection {
+  std::size_t segment = 0;
+  double arc_length = 0.0;  // m from path.front()
+  double total_length = 0.0;  // m, the whole path
+};
+PathProjection projectOnPath(const std::vector<Eigen::Vector3d>& path,
+                             const Eigen::Vector3d& position);
 
 // The point `lookahead` metres of arc length along `path` beyond the path point closest to
 // `position` (clamped to the path's end), facing from `position` toward it; with less than
