@@ -1,6 +1,8 @@
 #include "topex/frontier/der_set.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "point_cloud_ops.hpp"
@@ -233,6 +235,22 @@ bool DerSet::mutuallyVisible(const ConvexPolyhedron& a, const ConvexPolyhedron& 
 const Der* DerSet::find(int id) const {
   const auto it = regions_.find(id);
   return it == regions_.end() ? nullptr : &it->second;
+}
+
+void DerSet::restore(std::vector<Der> regions, int next_id) {
+  std::map<int, Der> restored;
+  for (Der& region : regions) {
+    const int id = region.id;
+    if (id < 0 || id >= next_id) {
+      throw std::invalid_argument("region id " + std::to_string(id) + " outside [0, " +
+                                  std::to_string(next_id) + ")");
+    }
+    if (!restored.emplace(id, std::move(region)).second) {
+      throw std::invalid_argument("region id " + std::to_string(id) + " twice");
+    }
+  }
+  regions_ = std::move(restored);
+  next_id_ = next_id;
 }
 
 }  // namespace topex

@@ -1,9 +1,38 @@
 #include "topex/graph/topological_graph.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace topex {
+
+TopologicalGraph TopologicalGraph::fromParts(std::vector<GraphNode> nodes,
+                                             std::vector<GraphEdge> edges, int next_id) {
+  auto fail = [](const std::string& why) { throw std::invalid_argument(why); };
+  TopologicalGraph g;
+  g.next_id_ = next_id;
+  for (GraphNode& n : nodes) {
+    const int id = n.id;
+    if (id < 0 || id >= next_id) {
+      fail("node id " + std::to_string(id) + " outside [0, " + std::to_string(next_id) + ")");
+    }
+    if (n.kind == NodeKind::Frontier && !g.frontier_of_der_.emplace(n.der_id, id).second) {
+      fail("two frontier nodes for DER " + std::to_string(n.der_id));
+    }
+    if (!g.nodes_.emplace(id, std::move(n)).second) fail("node id " + std::to_string(id) + " twice");
+  }
+  for (GraphEdge& e : edges) {
+    if (e.a == e.b || !g.nodes_.contains(e.a) || !g.nodes_.contains(e.b)) {
+      fail("edge " + std::to_string(e.a) + "-" + std::to_string(e.b) + " is not between two nodes");
+    }
+    if (g.hasEdge(e.a, e.b)) {
+      fail("edge " + std::to_string(e.a) + "-" + std::to_string(e.b) + " twice");
+    }
+    g.addEdge(e.a, e.b, e.cost, std::move(e.path));
+  }
+  return g;
+}
 
 int TopologicalGraph::addCoverageNode(const Eigen::Vector3d& position, int polyhedron_index) {
   GraphNode n;

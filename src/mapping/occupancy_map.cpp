@@ -9,7 +9,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
+#include <sstream>
 #include <vector>
 
 namespace topex {
@@ -228,17 +230,40 @@ struct SphereQuery {
   }
 };
 
-}  // namespace
-
-OccupancyMap::OccupancyMap(const MapParams& params)
-    : params_(params), tree_(std::make_unique<octomap::OcTree>(params.resolution)) {
-  tree_->setProbHit(params.prob_hit);
-  tree_->setProbMiss(params.prob_miss);
-  tree_->setClampingThresMin(params.clamp_min);
-  tree_->setClampingThresMax(params.clamp_max);
-  tree_->setOccupancyThres(params.occupancy_threshold);
+std::unique_ptr<octomap::OcTree> makeTree(const MapParams& params) {
+  auto tree = std::make_unique<octomap::OcTree>(params.resolution);
+  tree->setProbHit(params.prob_hit);
+  tree->setProbMiss(params.prob_miss);
+  tree->setClampingThresMin(params.clamp_min);
+  tree->setClampingThresMax(params.clamp_max);
+  tree->setOccupancyThres(params.occupancy_threshold);
+  return tree;
 }
 
+// The length of the node written at `pos` (its log-odds, its child bits, then its children),
+// or 0 when the bytes do not hold one: OctoMap's readData trusts its input and would read past
+// the end (or recurse without bound) on anything else.
+std::size_t validNodeBytes(std::string_view bytes, std::size_t pos, int depth) {
+  constexpr std::size_t kNode = sizeof(float) + 1;
+  if (depth > kTreeDepth || bytes.size() - pos < kNode) return 0;
+  float value = 0.0f;
+  std::memcpy(&value, bytes.data() + pos, sizeof value);
+  if (!std::isfinite(value)) return 0;
+  const auto children = static_cast<unsigned char>(bytes[pos + sizeof(float)]);
+  if (children != 0 && depth == kTreeDepth) return 0;
+  std::size_t length = kNode;
+  for (int i = 0; i < 8; ++i) {
+    if ((children & (1u << i)) == 0) continue;
+    const std::size_t child = validNodeBytes(bytes, pos + length, depth + 1);
+    if (child == 0) return 0;
+    length += child;
+  }
+  return length;
+}
+
+}  // namespace
+
+OccupancyMap::OccupancyMap(const MapParams& params) : params_(params), tree_(makeTree(params)) {}
 
 // Free and hit bits of one scan's cells in 64³-key blocks aligned to octree nodes, each block in
 // Morton order: walking the blocks in Morton order and their set bits in order yields the
@@ -524,6 +549,20 @@ bool OccupancyMap::writeBinary(const std::string& path) const {
       << "data\n";
   tree_->writeBinaryData(out);
   return static_cast<bool>(out.flush());
+}
+
+void OccupancyMap::writeCells(std::ostream& out) const { tree_->writeData(out); }
+
+bool OccupancyMap::readCells(std::string_view bytes) {
+  std::unique_ptr<octomap::OcTree> tree = makeTree(params_);
+  if (!bytes.empty()) {
+    if (validNodeBytes(bytes, 0, 0) != bytes.size()) return false;
+    std::istringstream in{std::string(bytes)};
+    tree->readData(in);
+    if (!in) return false;
+  }
+  tree_ = std::move(tree);
+  return true;
 }
 
 const octomap::OcTree& OccupancyMap::octree() const { return *tree_; }

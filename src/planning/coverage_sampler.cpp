@@ -28,4 +28,14 @@ std::optional<ConvexPolyhedron> CoverageSampler::sample(const OccupancyMap& map,
   return polyhedron;
 }
 
+std::optional<Eigen::Vector3d> CoverageSampler::lastSample() const {
+  if (!have_) return std::nullopt;
+  return last_;
+}
+
+void CoverageSampler::restore(const std::optional<Eigen::Vector3d>& last) {
+  have_ = last.has_value();
+  last_ = last.value_or(Eigen::Vector3d::Zero());
+}
+
 }  // namespace topex

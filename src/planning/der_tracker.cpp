@@ -34,4 +34,10 @@ DerUpdate DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const O
   return out;
 }
 
+void DerTracker::restore(PolyhedronSet coverage, DerSet ders) {
+  coverage_ = std::move(coverage);
+  ders_ = std::move(ders);
+  buffer_.clear();
+}
+
 }  // namespace topex

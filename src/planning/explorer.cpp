@@ -52,4 +52,29 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
   return out;
 }
 
+ExplorerState Explorer::state() const {
+  ExplorerState s;
+  s.map = std::make_shared<const OccupancyMap>(map_.copy());
+  s.coverage = std::make_shared<const PolyhedronSet>(ders_.coverage());
+  s.ders = std::make_shared<const DerSet>(ders_.ders());
+  s.last_sample = sampler_.lastSample();
+  s.graph = graph_.state();
+  s.planner = planner_.state();
+  return s;
+}
+
+void Explorer::restore(const ExplorerState& state) {
+  map_ = state.map->copy();
+  ders_.restore(*state.coverage, *state.ders);
+  sampler_.restore(state.last_sample);
+  graph_.restore(state.graph);
+  planner_.restore(state.planner);
+  // The planning clock starts again with the new run's sensor time. The start was marked free
+  // when the mission began; marking the resumed pose too would make the map differ from the
+  // one that would have been, for space the vehicle's own sensor has not seen.
+  last_plan_time_ = -1e9;
+  status_ = PlannerStatus::Starting;
+  started_ = true;
+}
+
 }  // namespace topex

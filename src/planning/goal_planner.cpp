@@ -12,6 +12,22 @@ namespace topex {
 
 GoalPlanner::GoalPlanner(const ExplorerParams& params) : params_(params) {}
 
+GoalPlanner::State GoalPlanner::state() const {
+  return State{heading_, heading_anchor_, have_anchor_, goal_node_, goal_der_, mode_, path_,
+               failures_};
+}
+
+void GoalPlanner::restore(const State& state) {
+  heading_ = state.heading;
+  heading_anchor_ = state.heading_anchor;
+  have_anchor_ = state.have_anchor;
+  goal_node_ = state.goal_node;
+  goal_der_ = state.goal_der;
+  mode_ = state.mode;
+  path_ = state.path;
+  failures_ = state.failures;
+}
+
 void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphAccess& graph) {
   map_ = &map;
   access_ = &graph;

@@ -66,4 +66,15 @@ bool GraphMaintainer::linkAllRegions(const DerSet& ders, const OccupancyMap& map
   return graph_.numNodes(NodeKind::Frontier) > 0;
 }
 
+GraphMaintainer::State GraphMaintainer::state() const {
+  return State{std::make_shared<const TopologicalGraph>(graph_), current_node_, track_, given_up_};
+}
+
+void GraphMaintainer::restore(const State& state) {
+  graph_ = state.graph ? *state.graph : TopologicalGraph{};
+  current_node_ = state.current_node;
+  track_ = state.track;
+  given_up_ = state.given_up;
+}
+
 }  // namespace topex

@@ -4,3 +4,6 @@ topex_add_test(test_planners
 # Return home over the topological graph: a built split room, and after a lock-step run.
 topex_add_test(test_home_planner SOURCES test_home_planner.cpp
   DEPS topex_planning topex_mission topex_sim)
+# The checkpoint format: round trip, an exact continuation, and refused damage.
+topex_add_test(test_explorer_state SOURCES test_explorer_state.cpp
+  DEPS topex_planning topex_mission topex_sim)

@@ -61,6 +61,11 @@ class DerSet {
   const Der* find(int id) const;
   const std::map<int, Der>& regions() const { return regions_; }
   const DerParams& params() const { return params_; }
+  // The id the next new region gets.
+  int nextId() const { return next_id_; }
+  // Replaces the regions with `regions` (a checkpoint's, ids as they were) and the next id with
+  // `next_id`. Throws std::invalid_argument on a duplicate id or one not below next_id.
+  void restore(std::vector<Der> regions, int next_id);
 
  private:
   DerParams params_;

@@ -32,6 +32,13 @@ struct GraphEdge {
 
 class TopologicalGraph {
  public:
+  // A graph from its parts (a checkpoint's): the nodes with their ids, each edge once with its
+  // path from a to b, and the id the next new node gets. Throws std::invalid_argument when the
+  // parts do not make a graph (duplicate or out-of-range ids, an edge to a missing node, two
+  // frontier nodes for one DER).
+  static TopologicalGraph fromParts(std::vector<GraphNode> nodes, std::vector<GraphEdge> edges,
+                                    int next_id);
+
   int addCoverageNode(const Eigen::Vector3d& position, int polyhedron_index);
   int addFrontierNode(int der_id, const Eigen::Vector3d& centroid, double volume);
   // Removes the node and every edge touching it. No-op for an unknown id.
@@ -54,6 +61,7 @@ class TopologicalGraph {
   const std::map<int, GraphNode>& nodes() const { return nodes_; }
   std::vector<GraphEdge> edges() const;  // each undirected edge once
   int numNodes(NodeKind kind) const;
+  int nextId() const { return next_id_; }
 
  private:
   std::map<int, GraphNode> nodes_;

@@ -6,9 +6,11 @@
 
 #include <Eigen/Core>
 
+#include <iosfwd>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 
 namespace octomap {
 class OcTree;
@@ -73,6 +75,13 @@ class OccupancyMap {
   double freeVolume() const;
   // Writes the map as OctoMap binary (.bt, opens in octovis). False with no exception on I/O error.
   bool writeBinary(const std::string& path) const;
+  // The cells with their log-odds, in OctoMap's node layout (an .ot file's data after its
+  // header): unlike the .bt layout, which keeps only free or occupied, a map read back from it
+  // goes on updating exactly as the one written would have. For checkpoints; host byte order.
+  void writeCells(std::ostream& out) const;
+  // Replaces the cells with what writeCells wrote. False, and the map unchanged, when `bytes`
+  // is not such a tree: a wrong length, a non-finite log-odds, or deeper than the tree.
+  bool readCells(std::string_view bytes);
 
   const octomap::OcTree& octree() const;
   const MapParams& params() const { return params_; }

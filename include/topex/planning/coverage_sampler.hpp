@@ -24,6 +24,9 @@ class CoverageSampler {
                                          bool reduced = false);
 
   bool hasSampled() const { return have_; }
+  // Where the last polyhedron was made, if any; restore() takes it back (a checkpoint's).
+  std::optional<Eigen::Vector3d> lastSample() const;
+  void restore(const std::optional<Eigen::Vector3d>& last);
 
  private:
   CoveragePolyhedronBuilder builder_;

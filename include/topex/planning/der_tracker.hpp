@@ -36,6 +36,10 @@ class DerTracker {
   const DerSet& ders() const { return ders_; }
   bool hasCoverage() const { return coverage_.size() > 0; }
   std::size_t waitingPoints() const { return buffer_.size(); }
+  // Continues from a checkpoint's coverage set and regions. The waiting frontier points are
+  // dropped, not restored: they are under one planning period's worth, and the next scans of
+  // the same space give them again.
+  void restore(PolyhedronSet coverage, DerSet ders);
 
  private:
   FrontierParams frontier_params_;

@@ -12,6 +12,7 @@
 #include "topex/planning/der_tracker.hpp"
 #include "topex/planning/exploration_planner.hpp"
 #include "topex/planning/explorer_params.hpp"
+#include "topex/planning/explorer_state.hpp"
 #include "topex/planning/goal_planner.hpp"
 #include "topex/planning/graph_maintainer.hpp"
 
@@ -30,6 +31,11 @@ class Explorer final : public ExplorationPlanner {
   const DerSet& ders() const { return ders_.ders(); }
   int currentCoverageNode() const { return graph_.currentNode(); }
   const ExplorerParams& params() const { return params_; }
+
+  // A copy of everything the stages carry between steps (the pose is the caller's to add), and
+  // the way back from one: before the first step, to continue a checkpointed mission.
+  ExplorerState state() const;
+  void restore(const ExplorerState& state);
 
  private:
   ExplorerParams params_;

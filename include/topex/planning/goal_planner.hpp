@@ -18,7 +18,25 @@ namespace topex {
 
 class GoalPlanner {
  public:
+  // Everything plan() carries from one period to the next, for a checkpoint: the exploration
+  // direction, the goal and its path, and the regions that failed.
+  struct State {
+    Eigen::Vector3d heading = Eigen::Vector3d::Zero();
+    Eigen::Vector3d heading_anchor = Eigen::Vector3d::Zero();
+    bool have_anchor = false;
+    int goal_node = -1;
+    int goal_der = -1;
+    std::string mode;
+    std::vector<Eigen::Vector3d> path;
+    std::map<int, int> failures;
+  };
+
   explicit GoalPlanner(const ExplorerParams& params);
+
+  State state() const;
+  // Continues from `state` (a checkpoint's): the goal is kept, and checked again on the next
+  // plan() against the graph and map restored with it, as every period checks it.
+  void restore(const State& state);
 
   // Every pose: ψ, the exploration direction Eq. (1) prefers.
   void observe(const Eigen::Vector3d& p);

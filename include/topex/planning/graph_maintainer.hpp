@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <set>
 #include <vector>
 
@@ -18,6 +19,15 @@ namespace topex {
 
 class GraphMaintainer {
  public:
+  // What a checkpoint keeps of this stage (the builder holds only parameters). The graph is
+  // shared: the staged pipeline publishes an immutable copy every period anyway.
+  struct State {
+    std::shared_ptr<const TopologicalGraph> graph;
+    int current_node = -1;
+    std::vector<Eigen::Vector3d> track;
+    std::set<int> given_up;
+  };
+
   // `track_spacing`: m between the kept samples of the flown track.
   GraphMaintainer(const GraphParams& params, double track_spacing);
 
@@ -41,6 +51,12 @@ class GraphMaintainer {
   const TopologicalGraph& graph() const { return graph_; }
   int currentNode() const { return current_node_; }
   bool givenUp(int der) const { return given_up_.count(der) > 0; }
+  const std::set<int>& givenUpRegions() const { return given_up_; }
+  const std::vector<Eigen::Vector3d>& track() const { return track_; }
+
+  // A copy of the stage's state, and the way back from one (before the first update).
+  State state() const;
+  void restore(const State& state);
 
  private:
   void relinkUnlinked(const Eigen::Vector3d& p, const DerSet& ders, const OccupancyMap& map);
