@@ -12,6 +12,7 @@ packages=(
   nlohmann-json3-dev nodejs
   libssl-dev                # SHA-256 for MAVLink message signing
   clang libclang-rt-14-dev  # the libFuzzer targets in fuzz/ (bench/fuzz.sh)
+  stress-ng                 # the other process that saturates the cores (bench/overload.sh)
 )
 # Some nodejs builds bundle npm and conflict with Debian's npm package: ask for it only if absent.
 command -v npm >/dev/null 2>&1 || packages+=(npm)

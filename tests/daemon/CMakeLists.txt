@@ -60,3 +60,14 @@ topex_add_test(test_daemon_operator_run SERIAL SOURCES test_daemon_operator_run.
 target_compile_definitions(test_daemon_operator_run PRIVATE
   TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>" TOPEX_BINARY="$<TARGET_FILE:topex>")
 add_dependencies(test_daemon_operator_run topexd topex)
+# Garbage floods on every port the running daemon listens on, while it flies (RELIABILITY.md).
+topex_add_test(test_daemon_flood SERIAL SOURCES test_daemon_flood.cpp
+  DEPS topex_fc topex_mavlink topex_sensors nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_compile_definitions(test_daemon_flood PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
+  TOPEX_BINARY="$<TARGET_FILE:topex>")
+add_dependencies(test_daemon_flood topexd topex)
+# Every core kept busy by other processes while the daemon flies the simulator (RELIABILITY.md).
+topex_add_test(test_daemon_overload SERIAL SOURCES test_daemon_overload.cpp
+  DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_overload PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
+add_dependencies(test_daemon_overload topexd)

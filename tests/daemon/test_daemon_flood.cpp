@@ -1,0 +1,811 @@
+// A flood of garbage on every port topexd listens on, while it flies: hundreds of thousands of
+// datagrams a second for a few seconds on loopback — random bytes of random lengths and
+// near-valid ones (a MAVLink 2 frame with a bad checksum, a VLP-16 packet with one bad field, a
+// scan chunk with a bad CRC or header) — to the flight-controller port and the sensor port, and
+// garbage lines and over-long lines on the control socket. The daemon must survive, count what it
+// dropped, keep handling the valid traffic in between (rotations assembled, poses taken, the map
+// growing during the flood) and keep the setpoint stream on time.
+//
+// The first test flies the cave with `topex sim --serve` as the drone (VLP-16 sensor); a relay in
+// this test stands between the daemon's setpoints and the simulator, so that the stream's gaps
+// are timed on arrival. The second runs the registered-scan sensor with this test as the SLAM
+// system and the autopilot.
+
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "subprocess.hpp"
+#include "topex/fc/ned_enu.hpp"
+#include "topex/fc/udp_socket.hpp"
+#include "topex/mavlink/codec.hpp"
+#include "topex/mavlink/datagram_parser.hpp"
+#include "topex/mavlink/enums.hpp"
+#include "topex/mavlink/messages.hpp"
+#include "topex/mavlink/sender.hpp"
+#include "topex/sensors/scan_protocol.hpp"
+#include "topex/sensors/vlp16_packet.hpp"
+
+namespace topex::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+namespace mav = topex::mavlink;
+using Clock = std::chrono::steady_clock;
+using Bytes = std::vector<std::uint8_t>;
+using test::Subprocess;
+
+std::string tempPath(const std::string& name) {
+  return (fs::temp_directory_path() / ("topex-flood-" + std::to_string(getpid()) + "-" + name))
+      .string();
+}
+
+double since(Clock::time_point begin) {
+  return std::chrono::duration<double>(Clock::now() - begin).count();
+}
+
+// A loopback UDP port nobody holds right now (bound, read, closed).
+int freePort() {
+  fc::UdpSocket s("127.0.0.1:0");
+  return s.localAddress().port;
+}
+
+std::string loopback(int port) { return "127.0.0.1:" + std::to_string(port); }
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+}
+
+std::uint64_t count(const nlohmann::json& j) { return j.is_number() ? j.get<std::uint64_t>() : 0; }
+
+// ---- Garbage ---------------------------------------------------------------------------------
+
+enum class Port { kMavlink, kVlp16, kScan };
+
+void putLe32(Bytes& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+// Random bytes; mostly up to a little past an Ethernet MTU, sometimes a jumbo datagram longer
+// than the sensor's receive buffer, sometimes empty.
+Bytes randomDatagram(std::mt19937& rng) {
+  const std::uint32_t pick = rng() % 100;
+  const std::size_t n = pick < 2 ? 0 : pick < 4 ? 2049 + rng() % 7000 : rng() % 1601;
+  Bytes b(n);
+  for (auto& x : b) x = static_cast<std::uint8_t>(rng());
+  return b;
+}
+
+// A MAVLink 2 frame that looks right and is not: a bad checksum, a length past the datagram's
+// end, an unknown msgid, unknown incompat flags, a MAVLink 1 frame, several bad frames in one
+// datagram; and well-formed frames from a system that is not the autopilot (counted as foreign).
+Bytes nearValidMavlink(std::mt19937& rng) {
+  mav::Sender foreign(42, 1);
+  mav::Sender autopilot(1, mav::kMavCompIdAutopilot1);
+  mav::FrameBuffer f{};
+  mav::Heartbeat hb{0, mav::kMavTypeQuadrotor, mav::kMavAutopilotPx4, 129, mav::kMavStateActive, 3};
+  std::size_t n = autopilot.encode(hb, f);
+  Bytes b(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(n));
+  switch (rng() % 7) {
+    case 0: b[n - 1] ^= static_cast<std::uint8_t>(1 + rng() % 255); break;  // bad CRC
+    case 1: b[1] = 255; break;                                               // runs past the end
+    case 2: b[7] = 0xAB; b[8] = 0xCD; b[9] = 0x7E; break;                    // unknown msgid
+    case 3: b[2] = static_cast<std::uint8_t>(0x02 << (rng() % 7)); break;    // incompat flags
+    case 4: b[0] = mav::kMagicV1; break;                                     // MAVLink 1
+    case 5: {  // three bad frames back to back
+      b[n - 2] ^= 0x5A;
+      const Bytes one = b;
+      for (int i = 0; i < 2; ++i) b.insert(b.end(), one.begin(), one.end());
+      break;
+    }
+    default: {  // well-formed, from sysid 42
+      mav::LocalPositionNed p{1000, 100.0f, -50.0f, -3.0f, 0, 0, 0};
+      n = rng() % 2 ? foreign.encode(hb, f) : foreign.encode(p, f);
+      b.assign(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(n));
+      break;
+    }
+  }
+  return b;
+}
+
+// A 1206-byte VLP-16 data packet with every block flag, azimuth, the timestamp and the factory
+// bytes right but one; or one byte short or long.
+Bytes nearValidVlp16(std::mt19937& rng) {
+  namespace s = topex::sensors;
+  Bytes b(s::kVlp16PacketSize);
+  for (auto& x : b) x = static_cast<std::uint8_t>(rng());
+  for (std::size_t k = 0; k < s::kVlp16Blocks; ++k) {
+    const std::size_t at = k * s::kVlp16BlockSize;
+    b[at] = s::kVlp16FlagByte0;
+    b[at + 1] = s::kVlp16FlagByte1;
+    const std::uint16_t az = static_cast<std::uint16_t>(rng() % s::kVlp16AzimuthLimit);
+    b[at + 2] = static_cast<std::uint8_t>(az);
+    b[at + 3] = static_cast<std::uint8_t>(az >> 8);
+  }
+  putLe32(b, s::kVlp16TimestampOffset, static_cast<std::uint32_t>(rng() % s::kMicrosPerHour));
+  b[s::kVlp16ReturnModeOffset] = 0x37;
+  b[s::kVlp16ProductIdOffset] = s::kVlp16ProductId;
+  const std::size_t block = (rng() % s::kVlp16Blocks) * s::kVlp16BlockSize;
+  switch (rng() % 7) {
+    case 0: b[block + 1] = 0xEF; break;                                            // bad_block_flag
+    case 1: b[block + 2] = 0xA0; b[block + 3] = 0x8C; break;                        // azimuth 36000
+    case 2: putLe32(b, s::kVlp16TimestampOffset, s::kMicrosPerHour + rng() % 1000); break;
+    case 3: b[s::kVlp16ReturnModeOffset] = 0x00; break;                             // old firmware
+    case 4: b[s::kVlp16ProductIdOffset] = 0x28; break;                              // a VLP-32C
+    case 5: b.pop_back(); break;                                                    // truncated
+    default: b.push_back(0); break;                                                 // oversized
+  }
+  return b;
+}
+
+// A registered-scan chunk with its magic and version right and one thing wrong: the CRC, the
+// version, the point count or the size; or a correct CRC over a header the receiver must refuse
+// (flags, chunk index, a NaN stamp) — none of which may touch a scan in flight.
+Bytes nearValidScan(std::mt19937& rng) {
+  namespace s = topex::sensors;
+  Scan scan;
+  const std::size_t points = rng() % (s::kScanMaxPointsPerChunk + 1);
+  for (std::size_t i = 0; i < points; ++i) {
+    scan.points.emplace_back(static_cast<double>(rng() % 100), 1.0, 2.0);
+  }
+  scan.origin = Eigen::Vector3d(1, 2, 3);
+  scan.stamp = 1.0;
+  s::ScanDatagram d{};
+  const std::size_t n = s::encodeScanChunk(scan, rng(), 0, d);
+  Bytes b(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(n));
+  const auto recrc = [&b] {
+    putLe32(b, s::kScanCrcOffset, 0);
+    putLe32(b, s::kScanCrcOffset, s::crc32(b));
+  };
+  switch (rng() % 8) {
+    case 0: b[s::kScanCrcOffset] ^= 0x01; break;
+    case 1: b[4] = 2; break;                     // version
+    case 2: b[14] = 120; b[15] = 0; break;       // 120 points in one chunk
+    case 3: b.push_back(0); break;               // longer than its point count says
+    case 4: b.resize(b.size() > 40 ? b.size() - 1 : 39); break;
+    case 5: b[5] = 0x01; recrc(); break;         // undefined flag, CRC right
+    case 6: b[12] = 0; b[13] = 0; recrc(); break;  // chunk_count 0, CRC right
+    default: {                                   // NaN stamp, CRC right
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      std::memcpy(b.data() + 16, &nan, sizeof nan);
+      recrc();
+      break;
+    }
+  }
+  return b;
+}
+
+// What a flood sends to one port: half random bytes, half near-valid datagrams of its protocol.
+std::vector<Bytes> garbagePool(Port port, std::size_t n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<Bytes> pool;
+  pool.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i % 2 == 0) {
+      pool.push_back(randomDatagram(rng));
+    } else if (port == Port::kMavlink) {
+      pool.push_back(nearValidMavlink(rng));
+    } else if (port == Port::kVlp16) {
+      pool.push_back(nearValidVlp16(rng));
+    } else {
+      pool.push_back(nearValidScan(rng));
+    }
+  }
+  return pool;
+}
+
+// Sends the pool round and round to `port` with sendmmsg, paced to `rate` datagrams a second,
+// until `limit` datagrams are sent or `duration` is over.
+class Flooder {
+ public:
+  Flooder(int port, std::vector<Bytes> pool, double rate, std::uint64_t limit,
+          std::chrono::milliseconds duration)
+      : pool_(std::move(pool)) {
+    thread_ = std::thread([this, port, rate, limit, duration] { run(port, rate, limit, duration); });
+  }
+  ~Flooder() { join(); }
+  Flooder(const Flooder&) = delete;
+  Flooder& operator=(const Flooder&) = delete;
+
+  void join() {
+    if (thread_.joinable()) thread_.join();
+  }
+  std::uint64_t sent() const { return sent_; }
+  double seconds() const { return seconds_; }
+  double rate() const { return seconds_ > 0 ? static_cast<double>(sent_) / seconds_ : 0.0; }
+
+ private:
+  void run(int port, double rate, std::uint64_t limit, std::chrono::milliseconds duration) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(static_cast<std::uint16_t>(port));
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    constexpr std::size_t kBatch = 64;
+    std::array<mmsghdr, kBatch> msgs{};
+    std::array<iovec, kBatch> iov{};
+    const Clock::time_point begin = Clock::now();
+    const Clock::time_point end = begin + duration;
+    std::size_t next = 0;
+    while (sent_ < limit && Clock::now() < end) {
+      const std::size_t batch = std::min<std::uint64_t>(kBatch, limit - sent_);
+      for (std::size_t i = 0; i < batch; ++i) {
+        Bytes& d = pool_[next++ % pool_.size()];
+        iov[i] = iovec{d.data(), d.size()};
+        msgs[i] = mmsghdr{};
+        msgs[i].msg_hdr.msg_name = &to;
+        msgs[i].msg_hdr.msg_namelen = sizeof to;
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
+      }
+      const int n = ::sendmmsg(fd, msgs.data(), static_cast<unsigned>(batch), 0);
+      if (n > 0) sent_ += static_cast<std::uint64_t>(n);
+      // Paced, so that the flood is the stated rate rather than whatever the core allows.
+      const auto due = begin + std::chrono::duration_cast<Clock::duration>(
+                                   std::chrono::duration<double>(static_cast<double>(sent_) / rate));
+      if (due > Clock::now()) std::this_thread::sleep_until(due);
+    }
+    seconds_ = since(begin);
+    ::close(fd);
+  }
+
+  std::vector<Bytes> pool_;
+  std::uint64_t sent_ = 0;
+  double seconds_ = 0.0;
+  std::thread thread_;
+};
+
+// ---- The control socket ----------------------------------------------------------------------
+
+int connectUnix(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+bool sendAll(int fd, const std::string& s) {
+  std::size_t done = 0;
+  while (done < s.size()) {
+    const ssize_t n = ::send(fd, s.data() + done, s.size() - done, MSG_NOSIGNAL);
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// Reads until `lines` newlines, end of stream or `timeout`; returns the lines read.
+std::vector<std::string> readLines(int fd, std::size_t lines, std::chrono::milliseconds timeout) {
+  std::vector<std::string> out;
+  std::string buf;
+  const auto deadline = Clock::now() + timeout;
+  while (out.size() < lines && Clock::now() < deadline) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 20) <= 0) continue;
+    char chunk[4096];
+    const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
+    if (n <= 0) break;
+    buf.append(chunk, static_cast<std::size_t>(n));
+    for (auto nl = buf.find('\n'); nl != std::string::npos; nl = buf.find('\n')) {
+      out.push_back(buf.substr(0, nl));
+      buf.erase(0, nl + 1);
+    }
+  }
+  return out;
+}
+
+// The daemon's `status` answer over the control socket, as a client would ask for it.
+std::optional<nlohmann::json> ctlStatus(const std::string& path) {
+  const int fd = connectUnix(path);
+  if (fd < 0) return std::nullopt;
+  std::optional<nlohmann::json> status;
+  if (sendAll(fd, "{\"command\": \"status\", \"id\": 1}\n")) {
+    const auto lines = readLines(fd, 1, std::chrono::seconds(5));
+    if (!lines.empty()) {
+      const auto j = nlohmann::json::parse(lines[0], nullptr, false);
+      if (!j.is_discarded() && j.value("ok", false) && j.contains("status")) status = j["status"];
+    }
+  }
+  ::close(fd);
+  return status;
+}
+
+// One line the control socket must refuse: random bytes, JSON that is not a request, a request
+// for a command that does not exist. Never empty or blank, never a newline inside.
+std::string garbageLine(std::mt19937& rng) {
+  static const char* const kJson[] = {
+      "[1, 2, 3]", "null", "\"stop\"", "42", "{\"command\": 5}", "{\"command\": \"launch\"}",
+      "{\"command\": \"status\", \"id\": {\"nested\": true}}", "{\"command\": [\"pause\"]}",
+      "{\"id\": 3}", "{\"command\": \"stop\"", "{\"command\": \"\\u0000stop\"}"};
+  if (rng() % 3 == 0) return kJson[rng() % std::size(kJson)];
+  std::string s(1 + rng() % 300, 'x');
+  for (auto& c : s) {
+    do {
+      c = static_cast<char>(rng());
+    } while (c == '\n');
+  }
+  if (s[0] == ' ' || s[0] == '\t' || s[0] == '\r') s[0] = '#';
+  if (s.back() == '\r') s.back() = '#';
+  return s;
+}
+
+// Connections that each send garbage lines then (every other one) an over-long line, and read the
+// error answers; until `duration` is over.
+struct ControlFlood {
+  std::uint64_t connections = 0;
+  std::uint64_t lines = 0;      // garbage lines sent
+  std::uint64_t long_lines = 0; // over-long lines sent
+  std::uint64_t answers = 0;    // error answers received
+};
+
+ControlFlood floodControlSocket(const std::string& path, std::chrono::milliseconds duration,
+                                std::uint32_t seed) {
+  ControlFlood f;
+  std::mt19937 rng(seed);
+  const auto end = Clock::now() + duration;
+  while (Clock::now() < end) {
+    const int fd = connectUnix(path);
+    if (fd < 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    ++f.connections;
+    std::string request;
+    const std::size_t n = 10 + rng() % 30;
+    for (std::size_t i = 0; i < n; ++i) request += garbageLine(rng) + "\n";
+    const bool too_long = f.connections % 2 == 0;
+    if (too_long) request += std::string(4097 + rng() % 20000, 'A') + (rng() % 2 ? "\n" : "");
+    if (sendAll(fd, request)) {
+      f.lines += n;
+      f.long_lines += too_long ? 1 : 0;
+      ::shutdown(fd, SHUT_WR);
+      f.answers += readLines(fd, n + (too_long ? 1 : 0), std::chrono::seconds(3)).size();
+    }
+    ::close(fd);
+  }
+  return f;
+}
+
+// ---- The setpoint stream ---------------------------------------------------------------------
+
+struct Setpoint {
+  double t = 0.0;  // s since the test began, on arrival
+  Eigen::Vector3d enu = Eigen::Vector3d::Zero();
+};
+
+// The longest wait for a setpoint that falls in [from, to], counting the wait into the window
+// and out of it; and how many arrived within it.
+struct Stream {
+  double max_gap_s = 0.0;
+  std::size_t count = 0;
+  double rate_hz = 0.0;
+};
+
+Stream streamWithin(const std::vector<Setpoint>& s, double from, double to) {
+  Stream r;
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    if (s[i].t < from || s[i - 1].t > to) continue;
+    r.max_gap_s = std::max(r.max_gap_s, s[i].t - s[i - 1].t);
+  }
+  for (const Setpoint& p : s) r.count += p.t >= from && p.t <= to ? 1 : 0;
+  r.rate_hz = to > from ? static_cast<double>(r.count) / (to - from) : 0.0;
+  // No setpoint after the window: the wait is still running at its end.
+  if (s.empty() || s.back().t < to) r.max_gap_s = std::numeric_limits<double>::infinity();
+  return r;
+}
+
+// Between the daemon and the simulator: takes the daemon's datagrams on its own port, times each
+// setpoint as it arrives and hands the datagram on unchanged.
+class SetpointRelay {
+ public:
+  SetpointRelay(Clock::time_point begin, std::optional<fc::Ipv4Address> forward_to)
+      : begin_(begin), socket_("127.0.0.1:0"), forward_to_(forward_to) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~SetpointRelay() {
+    stop_ = true;
+    thread_.join();
+  }
+  SetpointRelay(const SetpointRelay&) = delete;
+  SetpointRelay& operator=(const SetpointRelay&) = delete;
+
+  int port() const { return socket_.localAddress().port; }
+  fc::UdpSocket& socket() { return socket_; }
+  std::optional<fc::Ipv4Address> daemon() const {
+    std::lock_guard lock(mutex_);
+    return daemon_;
+  }
+  std::vector<Setpoint> setpoints() const {
+    std::lock_guard lock(mutex_);
+    return setpoints_;
+  }
+
+ private:
+  void run() {
+    mav::DatagramParser parser;
+    Bytes buf(mav::kMaxDatagramLen);
+    while (!stop_) {
+      pollfd p{socket_.fd(), POLLIN, 0};
+      ::poll(&p, 1, 5);
+      for (;;) {
+        const fc::RecvResult r = socket_.tryRecv(buf);
+        if (r.status != fc::IoStatus::kOk) break;
+        const double t = since(begin_);
+        const std::span<const std::uint8_t> bytes(buf.data(), r.size);
+        parser.parse(
+            bytes,
+            [&](const mav::Frame& f) {
+              if (auto sp = mav::decodeMessage<mav::SetPositionTargetLocalNed>(f)) {
+                std::lock_guard lock(mutex_);
+                setpoints_.push_back({t, fc::nedToEnu(Eigen::Vector3d(sp->x, sp->y, sp->z))});
+              }
+            },
+            [](const auto&) {});
+        {
+          std::lock_guard lock(mutex_);
+          daemon_ = r.from;
+        }
+        if (forward_to_) (void)socket_.sendTo(bytes, *forward_to_);
+      }
+    }
+  }
+
+  Clock::time_point begin_;
+  fc::UdpSocket socket_;
+  std::optional<fc::Ipv4Address> forward_to_;
+  std::atomic<bool> stop_{false};
+  mutable std::mutex mutex_;
+  std::vector<Setpoint> setpoints_;
+  std::optional<fc::Ipv4Address> daemon_;
+  std::thread thread_;
+};
+
+double distance(const nlohmann::json& a, const nlohmann::json& b) {
+  if (!a.is_array() || !b.is_array()) return 0.0;
+  const Eigen::Vector3d p(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  const Eigen::Vector3d q(b[0].get<double>(), b[1].get<double>(), b[2].get<double>());
+  return (p - q).norm();
+}
+
+// The flood's size: per UDP port, paced; small enough to stay within a few seconds on a loaded
+// 2-core machine, large enough to be a flood (the kernel drops what the daemon cannot take).
+constexpr double kRatePerPort = 150'000.0;  // datagrams/s
+constexpr std::uint64_t kLimitPerPort = 450'000;
+constexpr auto kFloodFor = std::chrono::milliseconds(4000);
+// Of what was sent, the share the daemon must have read and counted (the rest the kernel dropped
+// at the full receive buffer): measured 34–75 % per port on a busy 2-core machine (RELIABILITY.md).
+constexpr double kCountedShare = 0.05;
+
+TEST(DaemonFlood, GarbageOnEveryPortWhileFlyingTheVlp16Mission) {
+  const Clock::time_point begin = Clock::now();
+  const int fc_port = freePort();
+  const int lidar_port = freePort();
+  const int sim_port = freePort();
+  const std::string stats = tempPath("vlp16-stats.json");
+  const std::string run = tempPath("vlp16-run");
+  const std::string ctl = tempPath("vlp16.sock");
+  fs::remove_all(run);
+  fs::remove(stats);
+
+  SetpointRelay relay(begin, fc::resolve(loopback(sim_port)));
+  Subprocess planner({TOPEX_DAEMON_BINARY, "--sensor", "vlp16", "--sensor-bind", loopback(lidar_port),
+                      "--fc-bind", loopback(fc_port), "--fc-send", loopback(relay.port()),
+                      "--duration", "90", "--stats", stats, "--control-socket", ctl},
+                     tempPath("vlp16-topexd.log"));
+  Subprocess drone({TOPEX_BINARY, "sim", "--serve", "--world", "cave", "--time-limit", "24",
+                    "--mavlink-send", loopback(fc_port), "--mavlink-bind", loopback(sim_port),
+                    "--lidar-send", loopback(lidar_port), "--out", run, "--no-plots", "--quiet"},
+                   tempPath("vlp16-serve.log"));
+
+  // Exploring first: the flood begins once the vehicle is flying the planner's goals.
+  std::optional<nlohmann::json> before;
+  while (since(begin) < 30.0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    ASSERT_FALSE(planner.wait(std::chrono::milliseconds(0)))
+        << test::readFile(tempPath("vlp16-topexd.log"));
+    before = ctlStatus(ctl);
+    if (since(begin) > 7.0 && before && before->value("planner_status", "") == "exploring" &&
+        relay.setpoints().size() > 20) {
+      break;
+    }
+  }
+  ASSERT_TRUE(before) << "no status over the control socket";
+  ASSERT_EQ(before->value("planner_status", ""), "exploring") << before->dump();
+
+  const double flood_begin = since(begin);
+  Flooder fc_flood(fc_port, garbagePool(Port::kMavlink, 4096, 1), kRatePerPort, kLimitPerPort,
+                   kFloodFor);
+  Flooder lidar_flood(lidar_port, garbagePool(Port::kVlp16, 4096, 2), kRatePerPort, kLimitPerPort,
+                      kFloodFor);
+  ControlFlood control[2];
+  std::thread control_threads[2];
+  for (int i = 0; i < 2; ++i) {
+    control_threads[i] = std::thread(
+        [&, i] { control[i] = floodControlSocket(ctl, kFloodFor, 10 + static_cast<std::uint32_t>(i)); });
+  }
+  // A legitimate client during the flood is served.
+  std::this_thread::sleep_for(kFloodFor / 2);
+  const std::optional<nlohmann::json> during = ctlStatus(ctl);
+  fc_flood.join();
+  lidar_flood.join();
+  for (auto& t : control_threads) t.join();
+  const double flood_end = since(begin);
+  const std::optional<nlohmann::json> after = ctlStatus(ctl);
+
+  std::string drone_out;
+  while (auto line = drone.readLine(std::chrono::seconds(60))) drone_out += *line + "\n";
+  ASSERT_EQ(drone.wait(std::chrono::seconds(10)), 0)
+      << drone_out << test::readFile(tempPath("vlp16-serve.log"));
+  planner.signal(SIGTERM);
+  ASSERT_EQ(planner.wait(std::chrono::seconds(15)), 0) << test::readFile(tempPath("vlp16-topexd.log"));
+
+  // The flood was one: what was sent, at what rate.
+  const double fc_rate = fc_flood.rate();
+  const double lidar_rate = lidar_flood.rate();
+  ControlFlood c;
+  for (const ControlFlood& f : control) {
+    c.connections += f.connections;
+    c.lines += f.lines;
+    c.long_lines += f.long_lines;
+    c.answers += f.answers;
+  }
+  std::printf("flood %.1f-%.1f s: fc %llu datagrams at %.0f/s, vlp16 %llu at %.0f/s; control socket "
+              "%llu connections, %llu garbage lines, %llu over-long, %llu answers\n",
+              flood_begin, flood_end, static_cast<unsigned long long>(fc_flood.sent()), fc_rate,
+              static_cast<unsigned long long>(lidar_flood.sent()), lidar_rate,
+              static_cast<unsigned long long>(c.connections), static_cast<unsigned long long>(c.lines),
+              static_cast<unsigned long long>(c.long_lines), static_cast<unsigned long long>(c.answers));
+  EXPECT_GT(fc_flood.sent() + lidar_flood.sent(), 200'000u);
+  EXPECT_GT(c.lines, 100u);
+
+  // The goal stream kept its time through the flood (20 Hz; PX4 leaves offboard below 2 Hz).
+  const std::vector<Setpoint> setpoints = relay.setpoints();
+  const Stream flood = streamWithin(setpoints, flood_begin, flood_end);
+  const Stream whole = streamWithin(setpoints, setpoints.empty() ? 0.0 : setpoints.front().t, flood_end + 5.0);
+  std::printf("setpoints during the flood: %zu at %.1f Hz, max gap %.3f s (from the first to 5 s "
+              "after the flood: %.1f Hz, max gap %.3f s)\n",
+              flood.count, flood.rate_hz, flood.max_gap_s, whole.rate_hz, whole.max_gap_s);
+  EXPECT_LT(flood.max_gap_s, 0.5);
+  EXPECT_GT(flood.rate_hz, 5.0);
+
+  // A client of the control socket was served during the flood, and the vehicle kept moving on
+  // the daemon's goals.
+  ASSERT_TRUE(during) << "the control socket did not answer a status request during the flood";
+  ASSERT_TRUE(after);
+  const double moved = distance((*after)["position"], (*before)["position"]);
+  std::printf("during the flood the vehicle moved %.1f m\n", moved);
+  EXPECT_GT(moved, 0.5);
+  EXPECT_TRUE(after->value("fc_alive", false));
+
+  const nlohmann::json s = readJson(stats);
+  ASSERT_FALSE(s.is_discarded());
+  // What the simulator sent that was valid.
+  const std::regex sent_re(R"(sent (\d+) VLP-16 packets \((\d+) rotations\), (\d+) heartbeats, (\d+) poses)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(drone_out, m, sent_re)) << drone_out;
+  const std::uint64_t sim_packets = std::stoull(m[1]);
+  const std::uint64_t sim_rotations = std::stoull(m[2]);
+  const std::uint64_t sim_poses = std::stoull(m[4]);
+  const std::uint64_t sim_frames = std::stoull(m[3]) + sim_poses;
+
+  // The flight-controller port: every garbage datagram read was counted (rejected, or foreign
+  // when well-formed), and a good part of the flood was read rather than lost in the kernel.
+  const std::uint64_t fc_in = count(s["datagrams"]["in"]);
+  const std::uint64_t fc_rejected = count(s["datagrams"]["rejected"]);
+  const std::uint64_t fc_foreign = count(s["fc"]["foreign_frames"]);
+  const std::uint64_t fc_garbage_read = fc_in > sim_frames ? fc_in - sim_frames : 0;
+  std::printf("fc port: %llu datagrams read (%llu valid sent by the simulator), %llu rejected, %llu "
+              "foreign; %.0f %% of the flood read\n",
+              static_cast<unsigned long long>(fc_in), static_cast<unsigned long long>(sim_frames),
+              static_cast<unsigned long long>(fc_rejected), static_cast<unsigned long long>(fc_foreign),
+              100.0 * static_cast<double>(fc_garbage_read) / static_cast<double>(fc_flood.sent()));
+  EXPECT_GE(fc_rejected + fc_foreign, fc_garbage_read) << s["fc"].dump(2);
+  EXPECT_GT(static_cast<double>(fc_garbage_read), kCountedShare * static_cast<double>(fc_flood.sent()));
+  for (const char* reason : {"bad_magic", "bad_crc", "truncated", "unknown_message", "incompat_flags"}) {
+    EXPECT_GT(count(s["fc"]["rejected_by_reason"][reason]), 0u) << reason;
+  }
+  EXPECT_GT(fc_foreign, 0u);
+
+  // The VLP-16 port: one reject per garbage datagram read, by reason; the rotations assembled.
+  const nlohmann::json& in = s["sensor_input"];
+  const std::uint64_t lidar_in = count(in["datagrams"]);
+  const std::uint64_t lidar_rejected = count(in["rejected"]);
+  const std::uint64_t lidar_garbage_read = lidar_in > sim_packets ? lidar_in - sim_packets : 0;
+  std::printf("vlp16 port: %llu datagrams read (%llu valid sent), %llu rejected; %.0f %% of the flood "
+              "read; rotations %llu of the simulator's %llu\n",
+              static_cast<unsigned long long>(lidar_in), static_cast<unsigned long long>(sim_packets),
+              static_cast<unsigned long long>(lidar_rejected),
+              100.0 * static_cast<double>(lidar_garbage_read) / static_cast<double>(lidar_flood.sent()),
+              static_cast<unsigned long long>(count(in["vlp16"]["rotations"])),
+              static_cast<unsigned long long>(sim_rotations));
+  EXPECT_GE(lidar_rejected, lidar_garbage_read) << in.dump(2);
+  EXPECT_LE(lidar_rejected, lidar_in);
+  EXPECT_GT(static_cast<double>(lidar_garbage_read),
+            kCountedShare * static_cast<double>(lidar_flood.sent()));
+  for (const char* reason : {"truncated", "oversized", "bad_block_flag", "bad_azimuth", "bad_timestamp",
+                             "bad_return_mode", "bad_product_id"}) {
+    EXPECT_GT(count(in["reject_reasons"][reason]), 0u) << reason << "\n" << in.dump(2);
+  }
+  // Valid traffic handled during the flood: of the rotations and poses the simulator sent while
+  // it lasted (10 and 50 a second), fewer than half went missing.
+  const double flood_s = flood_end - flood_begin;
+  const std::uint64_t rotations = count(in["vlp16"]["rotations"]);
+  const std::uint64_t poses = count(s["fc"]["poses_in"]);
+  EXPECT_LT(static_cast<double>(sim_rotations - std::min(sim_rotations, rotations)), 0.5 * 10.0 * flood_s)
+      << in.dump(2);
+  EXPECT_LT(static_cast<double>(sim_poses - std::min(sim_poses, poses)), 0.5 * 50.0 * flood_s)
+      << s["fc"].dump(2);
+  std::printf("valid traffic: %llu of %llu rotations assembled, %llu of %llu poses taken\n",
+              static_cast<unsigned long long>(rotations), static_cast<unsigned long long>(sim_rotations),
+              static_cast<unsigned long long>(poses), static_cast<unsigned long long>(sim_poses));
+
+  // The control socket: every garbage line answered with an error and counted; the over-long
+  // ones closed their connection.
+  const nlohmann::json& sock = s["operator"]["socket"];
+  EXPECT_GE(count(sock["malformed"]) + count(sock["oversize"]), c.answers) << sock.dump();
+  EXPECT_GE(c.answers, (c.lines + c.long_lines) * 9 / 10);
+  EXPECT_GE(count(sock["oversize"]), c.long_lines * 9 / 10);
+  EXPECT_EQ(s["operator"]["state"], "exploring");  // no garbage line commanded anything
+
+  // And the mission: the vehicle flew the daemon's goals, without a collision, and saw more.
+  const nlohmann::json summary = readJson(run + "/summary.json");
+  ASSERT_FALSE(summary.is_discarded());
+  EXPECT_GT(summary["distance_m"].get<double>(), 5.0) << drone_out;
+  EXPECT_EQ(summary["collisions"].get<int>(), 0) << drone_out;
+  fs::remove_all(run);
+}
+
+// A synthetic registered scan: a corridor along +x (walls at y = ±2, floor and ceiling) that the
+// sender sees farther down with every scan, up to 60 m (15 chunks).
+Scan corridorScan(int k) {
+  Scan scan;
+  scan.origin = Eigen::Vector3d(0, 0, 1.5);
+  scan.stamp = 0.1 * k;
+  const double length = std::min(4.0 + 0.25 * k, 60.0);
+  for (double x = 0.5; x <= length; x += 0.5) {
+    for (double z = 0.25; z < 3.0; z += 0.5) {
+      scan.points.emplace_back(x, 2.0, z);
+      scan.points.emplace_back(x, -2.0, z);
+    }
+    scan.points.emplace_back(x, 0.0, 0.0);
+    scan.points.emplace_back(x, 0.0, 3.0);
+  }
+  return scan;
+}
+
+TEST(DaemonFlood, GarbageOnTheRegisteredScanPort) {
+  const Clock::time_point begin = Clock::now();
+  const int fc_port = freePort();
+  const int scan_port = freePort();
+  const std::string stats = tempPath("scan-stats.json");
+  const std::string ctl = tempPath("scan.sock");
+  fs::remove(stats);
+
+  SetpointRelay autopilot(begin, std::nullopt);  // this test is the autopilot
+  Subprocess planner({TOPEX_DAEMON_BINARY, "--sensor", "scan", "--sensor-bind", loopback(scan_port),
+                      "--fc-bind", loopback(fc_port), "--fc-send", loopback(autopilot.port()),
+                      "--duration", "60", "--stats", stats, "--control-socket", ctl},
+                     tempPath("scan-topexd.log"));
+
+  // The SLAM system: a scan every 100 ms; and the autopilot's heartbeat and position.
+  std::atomic<bool> stop{false};
+  std::uint64_t chunks_sent = 0;
+  std::uint64_t scans_sent = 0;
+  std::thread sender([&] {
+    fc::UdpSocket out("127.0.0.1:0");
+    const fc::Ipv4Address scan_to = fc::resolve(loopback(scan_port));
+    const fc::Ipv4Address fc_to = fc::resolve(loopback(fc_port));
+    mav::Sender fcu(1, mav::kMavCompIdAutopilot1);
+    auto next = Clock::now();
+    for (int k = 0; !stop; ++k) {
+      chunks_sent += sensors::encodeScan(corridorScan(k), static_cast<std::uint32_t>(k),
+                                         [&](std::span<const std::uint8_t> d) { (void)out.sendTo(d, scan_to); });
+      ++scans_sent;
+      mav::FrameBuffer f{};
+      mav::LocalPositionNed pos{static_cast<std::uint32_t>(k * 100), 0.0f, 0.0f, -1.5f, 0, 0, 0};
+      (void)out.sendTo(std::span<const std::uint8_t>(f.data(), fcu.encode(pos, f)), fc_to);
+      if (k % 5 == 0) {
+        mav::Heartbeat hb{0, mav::kMavTypeQuadrotor, mav::kMavAutopilotPx4, 129, mav::kMavStateActive, 3};
+        (void)out.sendTo(std::span<const std::uint8_t>(f.data(), fcu.encode(hb, f)), fc_to);
+      }
+      next += std::chrono::milliseconds(100);
+      std::this_thread::sleep_until(next);
+    }
+  });
+
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  const std::optional<nlohmann::json> before = ctlStatus(ctl);
+  const double flood_begin = since(begin);
+  Flooder scan_flood(scan_port, garbagePool(Port::kScan, 4096, 3), kRatePerPort, kLimitPerPort, kFloodFor);
+  Flooder fc_flood(fc_port, garbagePool(Port::kMavlink, 4096, 4), kRatePerPort, kLimitPerPort, kFloodFor);
+  scan_flood.join();
+  fc_flood.join();
+  const double flood_end = since(begin);
+  const std::optional<nlohmann::json> after = ctlStatus(ctl);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  stop = true;
+  sender.join();
+  planner.signal(SIGTERM);
+  ASSERT_EQ(planner.wait(std::chrono::seconds(15)), 0) << test::readFile(tempPath("scan-topexd.log"));
+
+  std::printf("flood %.1f-%.1f s: scan %llu datagrams at %.0f/s, fc %llu at %.0f/s\n", flood_begin,
+              flood_end, static_cast<unsigned long long>(scan_flood.sent()), scan_flood.rate(),
+              static_cast<unsigned long long>(fc_flood.sent()), fc_flood.rate());
+  EXPECT_GT(scan_flood.sent() + fc_flood.sent(), 200'000u);
+
+  const Stream flood = streamWithin(autopilot.setpoints(), flood_begin, flood_end);
+  std::printf("setpoints during the flood: %zu at %.1f Hz, max gap %.3f s\n", flood.count, flood.rate_hz,
+              flood.max_gap_s);
+  EXPECT_LT(flood.max_gap_s, 0.5);
+  EXPECT_GT(flood.rate_hz, 5.0);
+  ASSERT_TRUE(before);
+  ASSERT_TRUE(after) << "the control socket did not answer right after the flood";
+  EXPECT_TRUE(after->value("fc_alive", false));
+
+  const nlohmann::json s = readJson(stats);
+  ASSERT_FALSE(s.is_discarded());
+  const nlohmann::json& in = s["sensor_input"];
+  const std::uint64_t read = count(in["datagrams"]);
+  const std::uint64_t rejected = count(in["rejected"]);
+  const std::uint64_t garbage_read = read > chunks_sent ? read - chunks_sent : 0;
+  std::printf("scan port: %llu datagrams read (%llu valid chunks sent in %llu scans), %llu rejected; "
+              "%.0f %% of the flood read; scans completed %llu\n",
+              static_cast<unsigned long long>(read), static_cast<unsigned long long>(chunks_sent),
+              static_cast<unsigned long long>(scans_sent), static_cast<unsigned long long>(rejected),
+              100.0 * static_cast<double>(garbage_read) / static_cast<double>(scan_flood.sent()),
+              static_cast<unsigned long long>(count(in["scan"]["scans_completed"])));
+  EXPECT_GE(rejected, garbage_read) << in.dump(2);
+  EXPECT_GT(static_cast<double>(garbage_read), kCountedShare * static_cast<double>(scan_flood.sent()));
+  for (const char* reason : {"truncated", "oversized", "bad_magic", "bad_version", "bad_crc",
+                             "bad_point_count", "bad_flags", "bad_chunk_index", "non_finite_header"}) {
+    EXPECT_GT(count(in["reject_reasons"][reason]), 0u) << reason << "\n" << in.dump(2);
+  }
+  // None of the refused chunks broke a scan in flight.
+  EXPECT_EQ(count(in["reject_reasons"]["stale"]) + count(in["reject_reasons"]["inconsistent"]) +
+                count(in["reject_reasons"]["duplicate"]),
+            0u)
+      << in.dump(2);
+  // Valid scans handled during the flood: of the ten a second sent while it lasted, fewer than
+  // half went missing.
+  const std::uint64_t completed = count(in["scan"]["scans_completed"]);
+  EXPECT_LT(static_cast<double>(scans_sent - std::min(scans_sent, completed)),
+            0.5 * 10.0 * (flood_end - flood_begin))
+      << in.dump(2);
+  EXPECT_GE(count(s["datagrams"]["rejected"]) + count(s["fc"]["foreign_frames"]),
+            count(s["datagrams"]["in"]) - std::min<std::uint64_t>(count(s["datagrams"]["in"]), scans_sent * 2));
+}
+
+}  // namespace
+}  // namespace topex::daemon
