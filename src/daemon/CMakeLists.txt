@@ -13,7 +13,7 @@ topex_add_library(topex_control
 topex_add_library(topex_daemon
   SOURCES daemon_config.cpp carrot.cpp serial_pipeline.cpp graph_replica.cpp staged_pipeline.cpp
     plan_edges.cpp home_route.cpp operator_loop.cpp sim_sensor.cpp network_sensor.cpp recording.cpp replay_source.cpp
-    fc_link_thread.cpp
+    fc_link_thread.cpp checkpoint.cpp
     stats_json.cpp daemon.cpp
   PUBLIC_DEPS topex_config topex_planning topex_sim topex_fc topex_sensors topex_rt topex_control
     nlohmann_json::nlohmann_json

@@ -1,5 +1,6 @@
 #include "topex/daemon/daemon.hpp"
 
+#include "topex/daemon/checkpoint.hpp"
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/fc_link_thread.hpp"
 #include "topex/daemon/network_sensor.hpp"
@@ -26,6 +27,7 @@
 #include <cerrno>
 #include <chrono>
 #include <ctime>
+#include <filesystem>
 #include <memory>
 
 namespace topex::daemon {
@@ -96,6 +98,7 @@ std::optional<Loaded> load(const DaemonOptions& o) {
     if (o.replay_speed) l.daemon.replay_speed = *o.replay_speed;
     if (o.control_socket) l.daemon.control_socket = *o.control_socket;
     if (o.wait_for_start) l.daemon.wait_for_start = true;
+    if (o.state_dir) l.daemon.state_dir = *o.state_dir;
     validate(l.daemon, o.config.empty() ? "command line" : origin + " with the command line");
     return l;
   } catch (const std::exception& e) {
@@ -146,6 +149,48 @@ void logProgress(spdlog::logger& log, const rt::DeadlineMonitor& monitor,
            f.setpoints_out, f.datagrams_in, f.rejected);
 }
 
+// What a checkpoint says wrote it: a simulated mission resumes only in the same world.
+std::string checkpointLabel(const DaemonConfig& config, const TopexConfig& core,
+                            const std::string& sensor) {
+  if (config.sensor == "sim") return fmt::format("sim:{}:seed {}", config.world, core.cave.seed);
+  return sensor;
+}
+
+// The state folder's last checkpoint read, before any stage thread starts.
+// nullopt (after saying why on stderr) when the daemon must not start.
+std::optional<ResumeResult> openStateDir(const DaemonConfig& config, const TopexConfig& core,
+                                         const std::string& label, spdlog::logger& log) {
+  ResumeResult r;
+  try {
+    r = loadCheckpoint(config.state_dir, core.explorer, unixMillis());
+  } catch (const CheckpointError& e) {
+    fmt::print(stderr, "topexd: --state-dir: {}\n", e.what());
+    return std::nullopt;
+  }
+  const std::string path = (std::filesystem::path(config.state_dir) / kCheckpointName).string();
+  if (r.removed_tmp) {
+    log.warn("checkpoint: removed {}.tmp, left by a write that was cut short", path);
+  }
+  if (!r.error.empty()) {
+    log.error("checkpoint: {} is not a valid checkpoint: {}; moved aside to {}, starting afresh",
+              path, r.error, r.moved_to);
+  }
+  if (r.loaded && r.loaded->meta.label != label) {
+    const std::string& theirs = r.loaded->meta.label;
+    if (theirs.starts_with("sim:") || label.starts_with("sim:")) {
+      // A vehicle resumed in another world would start inside its rock.
+      fmt::print(stderr,
+                 "topexd: --state-dir: {} was written by '{}', this run is '{}': resume with the "
+                 "same sensor and world, or give another state folder\n",
+                 path, theirs, label);
+      return std::nullopt;
+    }
+    log.warn("checkpoint: {} was written with sensor '{}', this run's is '{}'", path, theirs,
+             label);
+  }
+  return r;
+}
+
 }  // namespace
 
 int runDaemon(const DaemonOptions& options) {
@@ -153,6 +198,14 @@ int runDaemon(const DaemonOptions& options) {
   if (!loaded) return 2;
   const TopexConfig& core = loaded->core;
   const DaemonConfig& config = loaded->daemon;
+  if (!config.state_dir.empty()) {
+    try {
+      checkStateDir(config.state_dir);  // before the world is built: a clear error at once
+    } catch (const CheckpointError& e) {
+      fmt::print(stderr, "topexd: --state-dir: {}\n", e.what());
+      return 2;
+    }
+  }
 
   const bool simulated = config.sensor == "sim";
   // A replay runs the network sensor of the recorded kind on a loopback port of its own.
@@ -188,16 +241,54 @@ int runDaemon(const DaemonOptions& options) {
   log.logger->set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ topexd: %v");
   log.logger->flush_on(spdlog::level::warn);
 
+  const std::string label = checkpointLabel(config, core, sensor_config.sensor);
+  ResumeInfo resume;
+  if (!config.state_dir.empty()) {
+    std::optional<ResumeResult> opened = openStateDir(config, core, label, *log.logger);
+    if (!opened) return 2;
+    resume.load = std::move(*opened);
+  }
+
   rt::SteadyClock clock;
   rt::DeadlineMonitor monitor(clock, monitorConfig(config), log.logger);
   const rt::TimePoint t0 = clock.now();
   std::unique_ptr<Pipeline> pipeline_owner;
+  CheckpointedPipeline* checkpointed = nullptr;
   if (config.pipeline == "serial") {
-    pipeline_owner = std::make_unique<SerialPipeline>(core.explorer, config, clock, monitor, t0);
+    auto serial = std::make_unique<SerialPipeline>(core.explorer, config, clock, monitor, t0);
+    checkpointed = serial.get();
+    pipeline_owner = std::move(serial);
   } else {
-    pipeline_owner = std::make_unique<StagedPipeline>(core.explorer, config, clock, monitor, t0);
+    auto staged = std::make_unique<StagedPipeline>(core.explorer, config, clock, monitor, t0);
+    checkpointed = staged.get();
+    pipeline_owner = std::move(staged);
   }
   Pipeline& pipeline = *pipeline_owner;
+  std::optional<Pose> resume_pose;
+  if (resume.load.loaded) {
+    const ExplorerState& state = resume.load.loaded->state;
+    checkpointed->restore(state);
+    resume.resumed = true;
+    resume.known_volume_at_start_m3 = state.map->freeVolume();
+    resume.graph_nodes_at_start = static_cast<int>(state.graph.graph->nodes().size());
+    resume_pose = state.pose;
+    log.logger->info(
+        "resumed from {}: {} graph nodes ({} coverage, {} frontier), {} coverage polyhedra, "
+        "{} regions, known volume {:.0f} m³, vehicle at ({:.1f}, {:.1f}, {:.1f}); written {:.1f} s "
+        "ago, {:.1f} MB loaded in {:.0f} ms",
+        (std::filesystem::path(config.state_dir) / kCheckpointName).string(),
+        resume.graph_nodes_at_start, state.graph.graph->numNodes(NodeKind::Coverage),
+        state.graph.graph->numNodes(NodeKind::Frontier), state.coverage->size(),
+        state.ders->regions().size(), resume.known_volume_at_start_m3, state.pose.position.x(),
+        state.pose.position.y(), state.pose.position.z(), resume.load.age_s,
+        static_cast<double>(resume.load.bytes) / 1e6, resume.load.load_ms);
+    resume.load.loaded.reset();  // the pipeline has its own copies now
+  }
+  std::unique_ptr<CheckpointWriter> checkpoints;
+  if (!config.state_dir.empty()) {
+    checkpoints = std::make_unique<CheckpointWriter>(config.state_dir, label, log.logger);
+    checkpointed->setCheckpointSink(checkpoints.get());
+  }
   std::unique_ptr<FcLinkThread> link;
   try {
     // The link learns the sensor kind a replay plays: a VLP-16 needs its poses from the start.
@@ -214,7 +305,7 @@ int runDaemon(const DaemonOptions& options) {
   std::string sensor_text;
   if (simulated) {
     sim = std::make_unique<SimSensor>(std::move(world), core, config.sensor_stage, clock, monitor,
-                                      pipeline, t0);
+                                      pipeline, t0, resume_pose);
     sensor_text = fmt::format("sim, world '{}' ({:.0f} m³ reachable)", config.world,
                               sim->stats().reachable_m3);
   } else {
@@ -273,17 +364,22 @@ int runDaemon(const DaemonOptions& options) {
   }
 
   link->start();
+  if (checkpoints) checkpoints->start();
   pipeline.start();
   if (sim) sim->start();
   if (recorder) recorder->start();
   if (net) net->start();
   if (replay) replay->start();
   const rt::TimePoint started = clock.now();
-  log.logger->info("started: sensor {}, pipeline {}, fc link {} -> {}, end-to-end budget {} ms{}; "
+  log.logger->info("started: sensor {}, pipeline {}, fc link {} -> {}, end-to-end budget {} ms{}{}; "
                    "operator {}{}",
                    sensor_text, config.pipeline, link->localAddress().toString(), config.fc.send,
                    config.end_to_end_budget_ms,
                    config.duration_s > 0 ? fmt::format(", for {} s", config.duration_s) : "",
+                   checkpoints ? fmt::format(", checkpoints every {} s to {}{}",
+                                             config.checkpoint_period_s, config.state_dir,
+                                             resume.resumed ? " (resumed)" : "")
+                               : std::string(),
                    toString(operator_loop->state()),
                    operator_loop->socketPath().empty()
                        ? std::string()
@@ -322,7 +418,19 @@ int runDaemon(const DaemonOptions& options) {
   pipeline.stop();
   link->stop();
   if (recorder) recorder->stop();
+  if (checkpoints) checkpoints->stop();
   const rt::TimePoint stop_end = clock.now();
+  if (checkpoints) {
+    // A clean stop keeps everything up to the last scan, not only up to the last period.
+    if (std::optional<ExplorerState> last = checkpointed->finalState()) {
+      if (checkpoints->writeNow(*last)) {
+        const CheckpointStats c = checkpoints->stats();
+        log.logger->info("checkpoint: final state written to {} ({:.1f} MB in {:.0f} ms)",
+                         checkpoints->path().string(), static_cast<double>(c.last_bytes) / 1e6,
+                         c.last_write_ms);
+      }
+    }
+  }
 
   StatsInputs in;
   in.monitor = monitor.snapshot();
@@ -347,6 +455,9 @@ int runDaemon(const DaemonOptions& options) {
   in.stop_ms = duration<double, std::milli>(stop_end - stop_begin).count();
   in.world = config.world;
   in.sensor = config.sensor;
+  in.resume = std::move(resume);
+  in.state_dir = config.state_dir;
+  if (checkpoints) in.checkpoint = checkpoints->stats();
   nlohmann::json stats = makeStats(in);
   {
     nlohmann::json op = {{"state", toString(operator_loop->state())},

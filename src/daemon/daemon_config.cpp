@@ -127,6 +127,8 @@ void readDaemon(Reader r, DaemonConfig& c) {
   r.real("record_max_file_mb", c.record_max_file_mb, 0.01, 1e6);
   r.integer("record_max_files", c.record_max_files, 1, 100000);
   r.text("replay_dir", c.replay_dir);
+  r.text("state_dir", c.state_dir);
+  r.real("checkpoint_period_s", c.checkpoint_period_s, 0.1, 3600.0);
   r.boolean("wait_for_start", c.wait_for_start);
   r.real("mission_time_budget_s", c.mission_time_budget_s, 0.0, 1e7);
   r.integer("battery_return_percent", c.battery_return_percent, 0, 100);

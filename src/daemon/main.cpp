@@ -39,6 +39,10 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "Seconds to run before a clean stop (default: until a signal)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--stats", o.stats, "Write the stats JSON here at stop");
+  app.add_option("--state-dir", o.state_dir,
+                 "Checkpoint the map and graph to this (existing) folder every "
+                 "daemon.checkpoint_period_s (default 5 s) and at stop; a start with the same "
+                 "folder resumes from the last checkpoint (docs/checkpoint.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

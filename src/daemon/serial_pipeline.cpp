@@ -79,6 +79,8 @@ bool SerialPipeline::step() {
   // cuts the same planning periods as the flight did.
   const double t = current_.scan.stamp;
   PlanOutput plan = explorer_.step(current_.scan, current_.pose, t);
+  last_pose_ = current_.pose;
+  last_stamp_ = t;
   const bool toggled = home_.poll();
   if (home_.active()) {
     // The explorer keeps mapping; the way home replaces its goal.
@@ -92,10 +94,37 @@ bool SerialPipeline::step() {
   } else if (toggled) {
     plan.path_changed = true;  // back to exploring: the explorer's path again
   }
+  offerCheckpoint(current_.pose, t);
   monitor_.record(stage_, start, clock_.now(), current_.stamp);
   scans_planned_.fetch_add(1, std::memory_order_relaxed);
   publish(plan, current_);
   return true;
+}
+
+void SerialPipeline::offerCheckpoint(const Pose& pose, double t) {
+  if (checkpoint_sink_ == nullptr) return;
+  if (!next_checkpoint_t_) next_checkpoint_t_ = t + config_.checkpoint_period_s;
+  if (t < *next_checkpoint_t_) return;
+  next_checkpoint_t_ = t + config_.checkpoint_period_s;
+  // The copy is this thread's whole share of a checkpoint (a map copy as the staged ingest
+  // makes every period); serialising and the disk are the writer thread's.
+  auto state = std::make_shared<ExplorerState>(explorer_.state());
+  state->pose = pose;
+  state->stamp = t;
+  checkpoint_sink_->offer(std::move(state));
+}
+
+void SerialPipeline::restore(const ExplorerState& state) {
+  explorer_.restore(state);
+  last_pose_ = state.pose;
+}
+
+std::optional<ExplorerState> SerialPipeline::finalState() {
+  if (!last_pose_) return std::nullopt;
+  ExplorerState state = explorer_.state();
+  state.pose = *last_pose_;
+  state.stamp = last_stamp_;
+  return state;
 }
 
 void SerialPipeline::publish(const PlanOutput& plan, const ScanMessage& scan) {
@@ -140,6 +169,7 @@ PipelineStats SerialPipeline::stats() const {
     s.mode = last_mode_;
     s.graph_edges = static_cast<int>(explorer_.graph()->edges().size());
     s.graph_nodes = static_cast<int>(explorer_.graph()->nodes().size());
+    s.known_volume_m3 = explorer_.map().freeVolume();
   }
   return s;
 }

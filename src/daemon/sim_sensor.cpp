@@ -32,8 +32,9 @@ constexpr long kMaxCatchUpSteps = 5;
 
 SimSensor::SimSensor(GeneratedWorld world, const TopexConfig& core, const StageSettings& thread,
                      const rt::Clock& clock, rt::DeadlineMonitor& monitor, Pipeline& pipeline,
-                     rt::TimePoint t0)
+                     rt::TimePoint t0, const std::optional<Pose>& resume_at)
     : world_(std::move(world)),
+      start_(resume_at ? resume_at->position : world_.start),
       core_(core),
       thread_settings_(thread),
       clock_(clock),
@@ -46,8 +47,8 @@ SimSensor::SimSensor(GeneratedWorld world, const TopexConfig& core, const StageS
           1L, std::lround(1.0 / (core.lidar.rate_hz * core.mission.vehicle_dt)))),
       truth_(world_.world, world_.start, core.truth),
       lidar_(core.lidar),
-      vehicle_(world_.start, world_.start_yaw, core.vehicle) {
-  for (int k = 0; k < 3; ++k) position_[k].store(world_.start[k]);
+      vehicle_(start_, resume_at ? resume_at->yaw : world_.start_yaw, core.vehicle) {
+  for (int k = 0; k < 3; ++k) position_[k].store(start_[k]);
 }
 
 SimSensor::~SimSensor() { stop(); }
@@ -150,6 +151,7 @@ SimStats SimSensor::stats() const {
   s.explored_m3 = explored_.load(std::memory_order_relaxed);
   s.reachable_m3 = truth_.reachableVolume();  // fixed at construction
   s.collisions = collisions_.load(std::memory_order_relaxed);
+  s.start_position = start_;
   if (stopped_.load() || !thread_) {
     s.distance_m = vehicle_.distanceFlown();
     s.position = vehicle_.position();

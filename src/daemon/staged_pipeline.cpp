@@ -125,6 +125,8 @@ bool StagedPipeline::ingestStep() {
   // cuts the same planning periods as the flight did.
   const double t = scan_.scan.stamp;
   map_.insertScan(scan_.scan.points, scan_.scan.origin);
+  last_pose_ = pose;
+  last_stamp_ = t;
   // Degradation answers the scans' own cost; the period's snapshot copy below is paid once per
   // period whatever the scans hold, and thinning a scan would not make it cheaper.
   ingest_degraded_ = clock_.now() - start > fromMs(config_.ingest.budget_ms);
@@ -146,6 +148,18 @@ bool StagedPipeline::ingestStep() {
     next_period_.pose = pose;
     next_period_.stamp = stamp;
     next_period_.seq = seq;
+    if (checkpoint_sink_ != nullptr) {
+      if (!next_checkpoint_t_) next_checkpoint_t_ = t + config_.checkpoint_period_s;
+      if (t >= *next_checkpoint_t_) {
+        next_checkpoint_t_ = t + config_.checkpoint_period_s;
+        // The period's map snapshot is the checkpoint's map: no copy of its own.
+        auto checkpoint = std::make_shared<ExplorerState>();
+        checkpoint->map = next_period_.map;
+        checkpoint->pose = pose;
+        checkpoint->stamp = t;
+        next_period_.checkpoint = std::move(checkpoint);
+      }
+    }
     periods_.push(std::move(next_period_));
     polyhedron_bell_.ring();
     next_period_ = PeriodMessage{};
@@ -161,6 +175,7 @@ bool StagedPipeline::polyhedronStep() {
   if (polyhedron_degraded_) degraded_.fetch_add(1, std::memory_order_relaxed);
   poly_period_.polyhedron =
       sampler_.sample(*poly_period_.map, poly_period_.pose.position, polyhedron_degraded_);
+  if (poly_period_.checkpoint) poly_period_.checkpoint->last_sample = sampler_.lastSample();
   const rt::TimePoint stamp = poly_period_.stamp;
   coverage_.push(std::move(poly_period_));
   der_bell_.ring();
@@ -191,6 +206,7 @@ bool StagedPipeline::derStep() {
     }
     der_period_.ders = std::make_shared<const DerSet>(ders_.ders());
     der_period_.has_coverage = ders_.hasCoverage();
+    if (der_period_.checkpoint) der_period_.checkpoint->ders = der_period_.ders;
     const rt::TimePoint stamp = der_period_.stamp;
     regions_.push(std::move(der_period_));
     graph_bell_.ring();
@@ -204,13 +220,7 @@ bool StagedPipeline::graphStep() {
   bool worked = false;
   GraphEdit edit;
   while (edits_.try_pop(edit)) {
-    switch (edit.kind) {
-      case GraphEdit::Kind::RemoveNode: graph_.removeNode(edit.a); break;
-      case GraphEdit::Kind::RemoveEdge: graph_.removeEdge(edit.a, edit.b); break;
-      case GraphEdit::Kind::GiveUp: graph_.giveUp(edit.a); break;
-      case GraphEdit::Kind::LinkAllRegions: relink_requested_ = true; break;
-    }
-    edits_applied_ = edit.seq;
+    applyEdit(edit);
     worked = true;
   }
   if (!regions_.try_pop(graph_period_)) return worked;
@@ -237,6 +247,13 @@ bool StagedPipeline::graphStep() {
   out.pose = m.pose;
   out.stamp = m.stamp;
   out.seq = m.seq;
+  if (m.checkpoint) {
+    // The node indices mean this stage's coverage set, so it is the one kept.
+    m.checkpoint->coverage = std::make_shared<const PolyhedronSet>(coverage_replica_);
+    m.checkpoint->graph = GraphMaintainer::State{out.graph, graph_.currentNode(), graph_.track(),
+                                                 graph_.givenUpRegions()};
+    out.checkpoint = std::move(m.checkpoint);
+  }
   graphs_.push(std::move(out));
   planning_bell_.ring();
   coverage_nodes_.store(graph_.graph().numNodes(NodeKind::Coverage), std::memory_order_relaxed);
@@ -271,6 +288,7 @@ bool StagedPipeline::planningStep() {
     }
     for (const GraphEdit& edit : replica_.outbox()) edits_.push(edit);
     if (!replica_.outbox().empty()) graph_bell_.ring();
+    if (graph_message_.checkpoint) completeCheckpoint(std::move(graph_message_.checkpoint));
     replica_.outbox().clear();
     if (has_coverage_ && replica_.graph().numNodes(NodeKind::Frontier) == 0 &&
         !planner_.hasGoal() && !replica_.relinkPending()) {
@@ -288,6 +306,55 @@ bool StagedPipeline::planningStep() {
   if (!fresh_pose && !replanned) return false;
   publish(pose_.pose, pose_.stamp, pose_.seq);
   return true;
+}
+
+void StagedPipeline::applyEdit(const GraphEdit& edit) {
+  switch (edit.kind) {
+    case GraphEdit::Kind::RemoveNode: graph_.removeNode(edit.a); break;
+    case GraphEdit::Kind::RemoveEdge: graph_.removeEdge(edit.a, edit.b); break;
+    case GraphEdit::Kind::GiveUp: graph_.giveUp(edit.a); break;
+    case GraphEdit::Kind::LinkAllRegions: relink_requested_ = true; break;
+  }
+  edits_applied_ = edit.seq;
+}
+
+void StagedPipeline::completeCheckpoint(std::shared_ptr<ExplorerState> checkpoint) {
+  // The replica holds the graph with this period's edits made; the regions given up with them
+  // are added to the graph stage's, which has not seen them yet.
+  checkpoint->graph.graph = std::make_shared<const TopologicalGraph>(replica_.graph());
+  for (const GraphEdit& edit : replica_.outbox()) {
+    if (edit.kind == GraphEdit::Kind::GiveUp) checkpoint->graph.given_up.insert(edit.a);
+  }
+  checkpoint->planner = planner_.state();
+  checkpoint_sink_->offer(std::move(checkpoint));
+}
+
+void StagedPipeline::restore(const ExplorerState& state) {
+  map_ = state.map->copy();
+  sampler_.restore(state.last_sample);
+  ders_.restore(*state.coverage, *state.ders);
+  coverage_replica_ = *state.coverage;
+  graph_.restore(state.graph);
+  planner_.restore(state.planner);
+  last_pose_ = state.pose;
+  started_ = true;  // the mission's start was marked free when it began (see Explorer::restore)
+}
+
+std::optional<ExplorerState> StagedPipeline::finalState() {
+  if (!last_pose_) return std::nullopt;
+  // The threads are joined: the graph stage's edge is ours to drain.
+  GraphEdit edit;
+  while (edits_.try_pop(edit)) applyEdit(edit);
+  ExplorerState s;
+  s.map = std::make_shared<const OccupancyMap>(map_.copy());
+  s.coverage = std::make_shared<const PolyhedronSet>(coverage_replica_);
+  s.ders = std::make_shared<const DerSet>(ders_.ders());
+  s.last_sample = sampler_.lastSample();
+  s.graph = graph_.state();
+  s.planner = planner_.state();
+  s.pose = *last_pose_;
+  s.stamp = last_stamp_;
+  return s;
 }
 
 void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64_t seq) {
@@ -361,6 +428,7 @@ PipelineStats StagedPipeline::stats() const {
     s.mode = last_mode_;
     s.graph_edges = static_cast<int>(graph_.graph().edges().size());
     s.graph_nodes = static_cast<int>(graph_.graph().nodes().size());
+    s.known_volume_m3 = map_.freeVolume();
   }
   return s;
 }

@@ -122,6 +122,12 @@ nlohmann::json makeStats(const StatsInputs& in) {
                          {"coverage_nodes", in.pipeline.coverage_nodes},
                          {"frontier_nodes", in.pipeline.frontier_nodes}}}};
   ex["goal"] = in.pipeline.goal ? vec(*in.pipeline.goal) : nlohmann::json(nullptr);
+  ex["resumed"] = in.resume.resumed;
+  ex["known_volume_at_start_m3"] = in.resume.known_volume_at_start_m3;
+  ex["graph_nodes_at_start"] = in.resume.graph_nodes_at_start;
+  ex["known_volume_m3"] = in.pipeline.known_volume_m3 >= 0.0
+                              ? nlohmann::json(in.pipeline.known_volume_m3)
+                              : nlohmann::json(nullptr);
   if (in.sim) {
     ex["coverage"] = in.sim->coverage;
     ex["explored_m3"] = in.sim->explored_m3;
@@ -131,8 +137,32 @@ nlohmann::json makeStats(const StatsInputs& in) {
     ex["sim_scans"] = in.sim->scans;
     ex["sim_lag_resyncs"] = in.sim->lag_resyncs;
     ex["position"] = vec(in.sim->position);
+    ex["start_position"] = vec(in.sim->start_position);
   }
   j["exploration"] = ex;
+
+  nlohmann::json ck = {{"enabled", !in.state_dir.empty()}, {"state_dir", in.state_dir}};
+  if (in.checkpoint) {
+    const CheckpointStats& c = *in.checkpoint;
+    ck["written"] = c.written;
+    ck["failed"] = c.failed;
+    ck["offered"] = c.offered;
+    ck["superseded"] = c.superseded;
+    ck["last_bytes"] = c.last_bytes;
+    ck["last_write_ms"] = c.last_write_ms;
+    ck["max_write_ms"] = c.max_write_ms;
+    ck["last_graph_nodes"] = c.last_graph_nodes;
+    ck["final_written"] = c.final_written;
+  }
+  if (!in.state_dir.empty()) {
+    const ResumeResult& r = in.resume.load;
+    auto text = [](const std::string& s) { return s.empty() ? nlohmann::json(nullptr) : nlohmann::json(s); };
+    ck["resume"] = {{"loaded", in.resume.resumed}, {"bytes", r.bytes},
+                    {"load_ms", r.load_ms},        {"age_s", r.age_s},
+                    {"error", text(r.error)},      {"moved_to", text(r.moved_to)},
+                    {"removed_tmp", r.removed_tmp}};
+  }
+  j["checkpoint"] = ck;
 
   if (in.sensor_input) {
     const NetworkSensorStats& n = *in.sensor_input;

@@ -43,7 +43,9 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
   }
   // Any re-plan counts, even one to the same goal with as many waypoints: the vehicle must drop
   // a path the planner found blocked. Trimming passed waypoints alone is no change.
-  out.path_changed = planner_.path() != previous_path;
+  // After a restore the path is the old planner's, but no reader has had it yet.
+  out.path_changed = restored_ || planner_.path() != previous_path;
+  restored_ = false;
   planner_.trimPassed(p);
   out.status = status_;
   out.path = planner_.path();
@@ -75,6 +77,7 @@ void Explorer::restore(const ExplorerState& state) {
   last_plan_time_ = -1e9;
   status_ = PlannerStatus::Starting;
   started_ = true;
+  restored_ = true;
 }
 
 }  // namespace topex

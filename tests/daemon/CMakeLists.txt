@@ -71,3 +71,8 @@ topex_add_test(test_daemon_overload SERIAL SOURCES test_daemon_overload.cpp
   DEPS topex_fc topex_mavlink nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon_overload PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
 add_dependencies(test_daemon_overload topexd)
+# Checkpoint and resume: the daemon killed with SIGKILL resumes from its state folder.
+topex_add_test(test_daemon_checkpoint SERIAL SOURCES test_daemon_checkpoint.cpp
+  DEPS topex_config topex_planning nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_checkpoint PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
+add_dependencies(test_daemon_checkpoint topexd)

@@ -198,7 +198,12 @@ TEST(ExplorerState, ARestoredExplorerPlansAsTheOriginalGoesOn) {
     const PlanOutput b = resumed.step(scan, pose, t);
     ASSERT_EQ(a.status, b.status) << "step " << k;
     ASSERT_EQ(a.mode, b.mode) << "step " << k;
-    ASSERT_EQ(a.path_changed, b.path_changed) << "step " << k;
+    // The first output after a restore announces its path: nobody has had it yet.
+    if (k == 0) {
+      EXPECT_TRUE(b.path_changed);
+    } else {
+      ASSERT_EQ(a.path_changed, b.path_changed) << "step " << k;
+    }
     expectSamePath(a.path, b.path, "step " + std::to_string(k));
     if (::testing::Test::HasFailure()) return;
     // Fly the plan, 0.075 m a scan (the paper's 0.75 m/s at 10 Hz).

@@ -24,10 +24,11 @@ struct DaemonOptions {
   std::optional<std::string> fc_bind;
   std::optional<double> duration_s;
   std::optional<std::string> stats;
+  std::optional<std::string> state_dir;  // folder of the checkpoints
 };
 
-// 0 after a clean stop, 2 for a bad config, option, world or address (nothing started),
-// 1 when the stats cannot be written.
+// 0 after a clean stop, 2 for a bad config, option, world, address or state folder (nothing
+// started), 1 when the stats cannot be written.
 int runDaemon(const DaemonOptions& options);
 
 }  // namespace topex::daemon

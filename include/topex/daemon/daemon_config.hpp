@@ -96,6 +96,11 @@ struct DaemonConfig {
   std::string control_group;           // empty: owner only (0600)
   double status_summary_period_s = 10.0;  // one-line STATUSTEXT summary at most this often; 0 off
   std::string replay_dir;             // sensor "replay": the recording to play
+  // Checkpoints (docs/checkpoint.md): the explorer's state is written to state_dir every
+  // checkpoint_period_s of sensor time and at a clean stop, and a start with the same folder
+  // resumes from the last one. Empty: no checkpoints. The folder must exist.
+  std::string state_dir;
+  double checkpoint_period_s = 5.0;
   double replay_speed = 1.0;          // 1: as recorded; 2: twice as fast
   // "staged": a thread per stage of the method (DESIGN.md); "serial": one planning thread
   // running the whole Explorer per scan, the latency benchmark's baseline.

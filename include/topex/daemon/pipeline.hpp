@@ -44,6 +44,7 @@ struct PipelineStats {
   int graph_edges = -1;  // -1 until stop(): counting walks every edge
   int coverage_nodes = 0;
   int frontier_nodes = 0;
+  double known_volume_m3 = -1.0;  // the map's known free volume; -1 until stop()
 };
 
 class Pipeline {

@@ -3,6 +3,7 @@
 // whole Explorer::step on it, and the plan goes out through keep-latest rings. The staged
 // pipeline of DESIGN.md is measured against this.
 
+#include "topex/daemon/checkpoint.hpp"
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/plan_edges.hpp"
@@ -23,7 +24,7 @@
 namespace topex::daemon {
 
 // One planning thread running the whole Explorer per scan; the latency benchmark's baseline.
-class SerialPipeline final : public Pipeline {
+class SerialPipeline final : public Pipeline, public CheckpointedPipeline {
  public:
   // `monitor` must have a stage named "planning"; it, the clock and the config outlive this.
   // `t0` is the time the planner's clock (seconds, as Explorer::step takes it) starts from.
@@ -38,12 +39,17 @@ class SerialPipeline final : public Pipeline {
   void requestHome(const std::optional<Eigen::Vector3d>& home) override { home_.request(home); }
   PipelineStats stats() const override;
 
+  void restore(const ExplorerState& state) override;
+  void setCheckpointSink(StateSink* sink) override { checkpoint_sink_ = sink; }
+  std::optional<ExplorerState> finalState() override;
+
   // The planner, for reading its map and graph after stop().
   const Explorer& explorer() const { return explorer_; }
 
  private:
   bool step();  // the planning thread's loop body: false when no scan waits
   void publish(const PlanOutput& plan, const ScanMessage& scan);
+  void offerCheckpoint(const Pose& pose, double t);
 
   const DaemonConfig& config_;
   const rt::Clock& clock_;
@@ -58,8 +64,13 @@ class SerialPipeline final : public Pipeline {
   HomeRoute home_;  // planning thread, but for request()
   rt::Doorbell bell_;
 
+  StateSink* checkpoint_sink_ = nullptr;
+
   // Planning thread only.
   ScanMessage current_;
+  std::optional<Pose> last_pose_;  // of the last scan planned on (or the restored state's)
+  double last_stamp_ = 0.0;
+  std::optional<double> next_checkpoint_t_;
   std::uint64_t path_version_ = 0;
   std::string last_mode_;
 

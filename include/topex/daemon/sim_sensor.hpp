@@ -35,15 +35,19 @@ struct SimStats {
   double distance_m = 0.0;
   int collisions = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero();  // where the vehicle began this run
 };
 
 // The simulated world, vehicle and LiDAR, advanced in real time on their own thread.
 class SimSensor {
  public:
   // `monitor` must have a stage named "sensor". Clock, monitor and pipeline outlive this.
+  // `resume_at`: the vehicle starts there (a resumed mission's last pose) instead of at the
+  // world's start, as a real vehicle would be where the planner last saw it; the reachable
+  // volume is still the world's from its start.
   SimSensor(GeneratedWorld world, const TopexConfig& core, const StageSettings& thread,
             const rt::Clock& clock, rt::DeadlineMonitor& monitor, Pipeline& pipeline,
-            rt::TimePoint t0);
+            rt::TimePoint t0, const std::optional<Pose>& resume_at = std::nullopt);
   ~SimSensor();
   SimSensor(const SimSensor&) = delete;
   SimSensor& operator=(const SimSensor&) = delete;
@@ -54,7 +58,8 @@ class SimSensor {
   // Live counters from any thread; position and distance are exact after stop().
   SimStats stats() const;
   std::optional<rt::StageThreadApplied> applied() const;
-  const Eigen::Vector3d& startPosition() const { return world_.start; }
+  // Where the vehicle began this run: the world's start, or the resumed pose.
+  const Eigen::Vector3d& startPosition() const { return start_; }
   // Any thread: hold position (the operator paused or stopped) instead of flying the plans, as
   // an autopilot does when the setpoints hold.
   void setHold(bool hold) { hold_.store(hold, std::memory_order_relaxed); }
@@ -66,6 +71,7 @@ class SimSensor {
   void tick(rt::TimePoint now);
 
   GeneratedWorld world_;
+  Eigen::Vector3d start_;
   TopexConfig core_;
   StageSettings thread_settings_;
   const rt::Clock& clock_;

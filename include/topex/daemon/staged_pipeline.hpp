@@ -4,6 +4,7 @@
 // only writer; once per planning period it publishes an immutable copy, which travels with the
 // period's messages down the chain, so no reader ever holds up the writer.
 
+#include "topex/daemon/checkpoint.hpp"
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/graph_replica.hpp"
 #include "topex/daemon/pipeline.hpp"
@@ -43,6 +44,9 @@ struct PeriodMessage {
   DerUpdate changes;                            // DER stage
   std::shared_ptr<const DerSet> ders;           // DER stage: the regions after the update
   bool has_coverage = false;                    // DER stage
+  // Set by ingest when a checkpoint is due; each stage adds its part on the way down, and the
+  // planning stage hands it to the writer. One stage at a time holds it, as the message.
+  std::shared_ptr<ExplorerState> checkpoint;
 };
 
 // The graph stage's answer to a period, for the planning stage.
@@ -55,6 +59,7 @@ struct GraphMessage {
   Pose pose;  // of the period's scan
   rt::TimePoint stamp{};
   std::uint64_t seq = 0;
+  std::shared_ptr<ExplorerState> checkpoint;  // see PeriodMessage
 };
 
 // A pose for the planning stage, per scan: the path is trimmed and the plan sent at scan rate.
@@ -64,7 +69,7 @@ struct PoseMessage {
   std::uint64_t seq = 0;
 };
 
-class StagedPipeline final : public Pipeline {
+class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
  public:
   // `monitor` must have stages "ingest", "polyhedron", "der", "graph" and "planning"; it, the
   // clock and the config outlive this. `t0` is the time the planner's clock starts from.
@@ -78,6 +83,12 @@ class StagedPipeline final : public Pipeline {
   bool latestPlan(PlanReader reader, PlanMessage& out) override;
   void requestHome(const std::optional<Eigen::Vector3d>& home) override { home_.request(home); }
   PipelineStats stats() const override;
+
+  void restore(const ExplorerState& state) override;
+  void setCheckpointSink(StateSink* sink) override { checkpoint_sink_ = sink; }
+  // Applies the planner's edits the graph stage had not taken yet, then copies every stage's
+  // state.
+  std::optional<ExplorerState> finalState() override;
 
   // After stop(): the stages' state, for tests and the stats.
   const OccupancyMap& map() const { return map_; }
@@ -93,6 +104,8 @@ class StagedPipeline final : public Pipeline {
   bool graphStep();
   bool planningStep();
   void publish(const Pose& pose, rt::TimePoint origin, std::uint64_t seq);
+  void applyEdit(const GraphEdit& edit);
+  void completeCheckpoint(std::shared_ptr<ExplorerState> checkpoint);
 
   const ExplorerParams params_;
   const DaemonConfig& config_;
@@ -115,6 +128,7 @@ class StagedPipeline final : public Pipeline {
   HomeRoute home_;  // planning thread, but for request()
   bool home_changed_ = false;  // planning thread: the way home changed since the last plan
   rt::Doorbell ingest_bell_, polyhedron_bell_, der_bell_, graph_bell_, planning_bell_;
+  StateSink* checkpoint_sink_ = nullptr;
 
   // Ingest stage only.
   OccupancyMap map_;
@@ -123,6 +137,9 @@ class StagedPipeline final : public Pipeline {
   double last_period_time_ = -1e9;
   bool started_ = false;
   bool ingest_degraded_ = false;
+  std::optional<Pose> last_pose_;  // of the last scan taken in (or the restored state's)
+  double last_stamp_ = 0.0;
+  std::optional<double> next_checkpoint_t_;
   // Polyhedron stage only.
   CoverageSampler sampler_;
   PeriodMessage poly_period_;

@@ -2,6 +2,7 @@
 // The daemon's stats file: latencies against their budgets, ring drops, link traffic, the
 // exploration state and what each thread was granted, as one JSON object.
 
+#include "topex/daemon/checkpoint.hpp"
 #include "topex/daemon/fc_link_thread.hpp"
 #include "topex/daemon/network_sensor.hpp"
 #include "topex/daemon/recording.hpp"
@@ -18,6 +19,14 @@
 
 namespace topex::daemon {
 
+// How the run began: from a checkpoint or afresh.
+struct ResumeInfo {
+  bool resumed = false;
+  double known_volume_at_start_m3 = 0.0;  // of the map as loaded
+  int graph_nodes_at_start = 0;
+  ResumeResult load;                      // what the state folder held (load.loaded unused)
+};
+
 // Everything the stats file is made of, gathered after the threads stopped.
 struct StatsInputs {
   rt::MonitorReport monitor;
@@ -27,6 +36,9 @@ struct StatsInputs {
   std::optional<NetworkSensorStats> sensor_input;  // vlp16 / scan
   std::optional<RecorderStats> recorder;
   std::optional<ReplayStats> replay;
+  ResumeInfo resume;
+  std::string state_dir;                      // empty: no checkpoints
+  std::optional<CheckpointStats> checkpoint;  // with a state folder
   std::vector<rt::StageThreadApplied> threads;
   double run_s = 0.0;   // from the threads' start to the stop request
   double stop_ms = 0.0; // from the stop request until every thread was joined

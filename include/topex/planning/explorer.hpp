@@ -48,6 +48,7 @@ class Explorer final : public ExplorationPlanner {
   double last_plan_time_ = -1e9;
   PlannerStatus status_ = PlannerStatus::Starting;
   bool started_ = false;
+  bool restored_ = false;  // the next output's path is new to whoever reads it
 };
 
 // The planner's edits applied at once to the graph stage's own graph.
