@@ -32,7 +32,8 @@ werror=OFF
 jobs="$(nproc)"
 
 tsan_targets=(test_rt test_daemon_staged_pipeline test_daemon_serial_pipeline
-  test_daemon_graph_replica test_daemon_fc_link_thread test_daemon_network_sensor)
+  test_daemon_graph_replica test_daemon_fc_link_thread test_daemon_network_sensor
+  test_daemon_pipeline_checkpoint)
 # Everything that parses untrusted bytes or text, and rt/: quick to build, so CI runs it.
 asan_targets=(test_rt test_mavlink_codec test_mavlink_datagram_parser test_mavlink_vectors
   test_mavlink_signing test_sensors_vlp16_packet test_sensors_vlp16_assembler
@@ -41,7 +42,7 @@ asan_targets=(test_rt test_mavlink_codec test_mavlink_datagram_parser test_mavli
 # The pipelines and the daemon's config pull in the whole core (PCL included): the explicit
 # --sanitize address,undefined adds them; the full run leaves them to the thread pass.
 asan_more_targets=(test_daemon_config test_daemon_graph_replica test_daemon_staged_pipeline
-  test_daemon_serial_pipeline)
+  test_daemon_serial_pipeline test_explorer_state test_daemon_pipeline_checkpoint)
 
 export TSAN_OPTIONS="suppressions=$PWD/tools/tsan.supp halt_on_error=1 ${TSAN_OPTIONS:-}"
 export ASAN_OPTIONS="detect_leaks=1 ${ASAN_OPTIONS:-}"

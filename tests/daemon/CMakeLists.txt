@@ -76,3 +76,5 @@ topex_add_test(test_daemon_checkpoint SERIAL SOURCES test_daemon_checkpoint.cpp
   DEPS topex_config topex_planning nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon_checkpoint PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
 add_dependencies(test_daemon_checkpoint topexd)
+# Checkpoints in-process: the pipelines' snapshots and restore, the writer thread, loading.
+topex_add_test(test_daemon_pipeline_checkpoint SOURCES test_pipeline_checkpoint.cpp DEPS topex_daemon)
