@@ -1,5 +1,7 @@
 #include "topex/daemon/staged_pipeline.hpp"
 
+#include "topex/planning/planning_due.hpp"
+
 #include <cassert>
 #include <chrono>
 #include <utility>
@@ -141,7 +143,7 @@ bool StagedPipeline::ingestStep() {
   poses_.push(PoseMessage{pose, stamp, seq});
   planning_bell_.ring();
 
-  if (t - last_period_time_ >= params_.planning_period) {
+  if (planningDue(t, last_period_time_, params_.planning_period)) {
     last_period_time_ = t;
     next_period_.map = std::make_shared<const OccupancyMap>(map_.copy());
     snapshots_.fetch_add(1, std::memory_order_relaxed);

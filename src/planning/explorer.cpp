@@ -1,5 +1,7 @@
 #include "topex/planning/explorer.hpp"
 
+#include "topex/planning/planning_due.hpp"
+
 #include <cassert>
 
 namespace topex {
@@ -28,7 +30,7 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
 
   PlanOutput out;
   const std::vector<Eigen::Vector3d> previous_path = planner_.path();
-  if (time - last_plan_time_ >= params_.planning_period) {
+  if (planningDue(time, last_plan_time_, params_.planning_period)) {
     last_plan_time_ = time;
     const DerUpdate changes = ders_.update(sampler_.sample(map_, p), map_);
     graph_.update(p, changes, ders_.coverage(), ders_.ders(), map_);

@@ -7,3 +7,5 @@ topex_add_test(test_home_planner SOURCES test_home_planner.cpp
 # The checkpoint format: round trip, an exact continuation, and refused damage.
 topex_add_test(test_explorer_state SOURCES test_explorer_state.cpp
   DEPS topex_planning topex_mission topex_sim)
+# The planning period's due test under jittered scan stamps.
+topex_add_test(test_planning_due SOURCES test_planning_due.cpp DEPS topex_planning)
