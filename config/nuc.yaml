@@ -56,6 +56,10 @@ daemon:
   record_max_files: 8
   replay_dir: ""           # sensor replay: the recording to play
   replay_speed: 1
+  # Checkpoint and resume (docs/checkpoint.md): the map and graph written to state_dir (an
+  # existing folder) every checkpoint_period_s and at stop; a start on it resumes.
+  state_dir: ""            # "" = no checkpoints, e.g. /var/lib/topexd
+  checkpoint_period_s: 5   # s of sensor time between checkpoints
   # The operator's controls (docs/control-socket.md).
   wait_for_start: false    # true: hold until topex ctl start / MAV_CMD_MISSION_START
   mission_time_budget_s: 0 # 0 = none; then home
