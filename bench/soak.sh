@@ -8,21 +8,30 @@
 # after exploration completed.
 #
 #   bench/soak.sh [SECONDS [CONFIG [OUT]]]    defaults: 1500, config/nuc.yaml, /tmp/topex-soak
+#   bench/soak.sh --report OUT                 the summary of a finished run again
 #   TOPEX_BUILD=build-x   the build directory (default build)
 #   TOPEX_BENCH_CORES=0,1 the cores the daemon is pinned to (default 0,1)
 #   TOPEX_SOAK_PERIOD=5   seconds between samples
 set -euo pipefail
 cd "$(dirname "$0")/.."
+report_only=0
+if [ "${1:-}" = "--report" ]; then
+  report_only=1
+  out="${2:?soak.sh --report OUT}"
+  set -- "$(tail -1 "$out/rss.csv" | cut -d, -f1)" "$(cat "$out/config" 2>/dev/null || echo '?')" "$out"
+fi
 seconds="${1:-1500}"
 config="${2:-config/nuc.yaml}"
 out="${3:-/tmp/topex-soak}"
 build="${TOPEX_BUILD:-build}"
 cores="${TOPEX_BENCH_CORES:-0,1}"
 period="${TOPEX_SOAK_PERIOD:-5}"
+if [ "$report_only" = 0 ]; then
 for b in "$build/topexd" "$build/topex"; do
   [ -x "$b" ] || { echo "soak.sh: $b missing; run tools/setup.sh first" >&2; exit 2; }
 done
 rm -rf "$out" && mkdir -p "$out"
+echo "$config" >"$out/config"
 socket="$out/control.sock"
 
 echo "soak.sh: topexd --sensor sim on the cave for ${seconds} s, cores $cores, sampling every ${period} s into $out/rss.csv"
@@ -56,6 +65,7 @@ except Exception:
 done
 wait "$daemon" || { echo "soak.sh: topexd exited with $?; see $out/topexd.log" >&2; exit 1; }
 trap - EXIT
+fi
 
 python3 - "$out" "$seconds" "$cores" "$config" <<'PY'
 import csv, json, sys
@@ -75,12 +85,16 @@ def slope(ts, ys):
 
 half = [i for i, x in enumerate(t) if x >= t[-1] / 2]
 done = next((i for i, r in enumerate(rows) if r["planner"] == "complete"), None)
+# The map has stopped growing once the known volume is within 0.1 % of its final value.
+known = [float(r["explored_m3"]) if r["explored_m3"] else 0.0 for r in rows]
+still = next((i for i, v in enumerate(known) if v >= 0.999 * known[-1]), None)
 stats = json.load(open(f"{out}/stats.json"))
 ex = stats["exploration"]
 peak = max(rss)
 print(f"\nSoak: topexd --sensor sim, cave, {seconds:.0f} s, cores {cores}, {config}; {len(rows)} samples\n")
 print("| what | value |\n|---|---:|")
-print(f"| RSS at the first sample ({t[0]:.0f} s) | {rss[0]:.1f} MiB |")
+up = next((i for i, r in enumerate(rows) if r["planner"]), 0)
+print(f"| RSS at the first status answer ({t[up]:.0f} s, the world built) | {rss[up]:.1f} MiB |")
 print(f"| RSS peak (at {t[rss.index(peak)]:.0f} s) | {peak:.1f} MiB |")
 print(f"| RSS at the end ({t[-1]:.0f} s) | {rss[-1]:.1f} MiB |")
 print(f"| VmHWM at the end | {int(rows[-1]['vmhwm_kib']) / 1024.0:.1f} MiB |")
@@ -92,6 +106,11 @@ if done is not None:
     print(f"| slope after completion ({t[done]:.0f}–{t[-1]:.0f} s) | {slope([t[i] for i in after], [rss[i] for i in after]):+.3f} MiB/min |")
 else:
     print("| exploration complete at | not within the run |")
+if still is not None and still < len(rows) - 2:
+    after = list(range(still, len(rows)))
+    print(f"| known volume within 0.1 % of its final {known[-1]:.0f} m³ from | {t[still]:.0f} s |")
+    print(f"| RSS then / at the end | {rss[still]:.1f} / {rss[-1]:.1f} MiB |")
+    print(f"| slope from then ({t[still]:.0f}–{t[-1]:.0f} s) | {slope([t[i] for i in after], [rss[i] for i in after]):+.3f} MiB/min |")
 print(f"| coverage at the end | {100.0 * ex.get('coverage', 0.0):.1f} % |")
 print(f"| graph nodes at the end | {ex['graph']['nodes']} |")
 print(f"| deadline misses / drops / shed | {stats['deadline_misses_total']} / {stats['drops_total']} / {stats['shed_total']} |")
