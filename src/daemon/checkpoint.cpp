@@ -173,6 +173,8 @@ bool CheckpointWriter::write(const ExplorerState& state) {
   failing_ = false;
   last_bytes_.store(bytes, std::memory_order_relaxed);
   last_write_ms_.store(ms, std::memory_order_relaxed);
+  total_write_ms_.store(total_write_ms_.load(std::memory_order_relaxed) + ms,
+                        std::memory_order_relaxed);  // this thread's only writer
   if (ms > max_write_ms_.load(std::memory_order_relaxed)) {
     max_write_ms_.store(ms, std::memory_order_relaxed);
   }
@@ -189,6 +191,9 @@ CheckpointStats CheckpointWriter::stats() const {
   s.last_bytes = last_bytes_.load(std::memory_order_relaxed);
   s.last_write_ms = last_write_ms_.load(std::memory_order_relaxed);
   s.max_write_ms = max_write_ms_.load(std::memory_order_relaxed);
+  if (s.written > 0) {
+    s.mean_write_ms = total_write_ms_.load(std::memory_order_relaxed) / static_cast<double>(s.written);
+  }
   s.last_graph_nodes = last_graph_nodes_.load(std::memory_order_relaxed);
   s.final_written = final_written_.load();
   return s;

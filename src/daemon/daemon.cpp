@@ -267,7 +267,9 @@ int runDaemon(const DaemonOptions& options) {
   std::optional<Pose> resume_pose;
   if (resume.load.loaded) {
     const ExplorerState& state = resume.load.loaded->state;
+    const rt::TimePoint restore_begin = clock.now();
     checkpointed->restore(state);
+    resume.restore_ms = duration<double, std::milli>(clock.now() - restore_begin).count();
     resume.resumed = true;
     resume.known_volume_at_start_m3 = state.map->freeVolume();
     resume.graph_nodes_at_start = static_cast<int>(state.graph.graph->nodes().size());
@@ -275,13 +277,13 @@ int runDaemon(const DaemonOptions& options) {
     log.logger->info(
         "resumed from {}: {} graph nodes ({} coverage, {} frontier), {} coverage polyhedra, "
         "{} regions, known volume {:.0f} m³, vehicle at ({:.1f}, {:.1f}, {:.1f}); written {:.1f} s "
-        "ago, {:.1f} MB loaded in {:.0f} ms",
+        "ago, {:.1f} MB loaded in {:.0f} ms, restored in {:.0f} ms",
         (std::filesystem::path(config.state_dir) / kCheckpointName).string(),
         resume.graph_nodes_at_start, state.graph.graph->numNodes(NodeKind::Coverage),
         state.graph.graph->numNodes(NodeKind::Frontier), state.coverage->size(),
         state.ders->regions().size(), resume.known_volume_at_start_m3, state.pose.position.x(),
         state.pose.position.y(), state.pose.position.z(), resume.load.age_s,
-        static_cast<double>(resume.load.bytes) / 1e6, resume.load.load_ms);
+        static_cast<double>(resume.load.bytes) / 1e6, resume.load.load_ms, resume.restore_ms);
     resume.load.loaded.reset();  // the pipeline has its own copies now
   }
   std::unique_ptr<CheckpointWriter> checkpoints;

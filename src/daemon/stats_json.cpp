@@ -151,6 +151,7 @@ nlohmann::json makeStats(const StatsInputs& in) {
     ck["last_bytes"] = c.last_bytes;
     ck["last_write_ms"] = c.last_write_ms;
     ck["max_write_ms"] = c.max_write_ms;
+    ck["mean_write_ms"] = c.mean_write_ms;
     ck["last_graph_nodes"] = c.last_graph_nodes;
     ck["final_written"] = c.final_written;
   }
@@ -158,7 +159,8 @@ nlohmann::json makeStats(const StatsInputs& in) {
     const ResumeResult& r = in.resume.load;
     auto text = [](const std::string& s) { return s.empty() ? nlohmann::json(nullptr) : nlohmann::json(s); };
     ck["resume"] = {{"loaded", in.resume.resumed}, {"bytes", r.bytes},
-                    {"load_ms", r.load_ms},        {"age_s", r.age_s},
+                    {"load_ms", r.load_ms},        {"restore_ms", in.resume.restore_ms},
+                    {"age_s", r.age_s},
                     {"error", text(r.error)},      {"moved_to", text(r.moved_to)},
                     {"removed_tmp", r.removed_tmp}};
   }

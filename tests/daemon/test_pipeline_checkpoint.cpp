@@ -284,6 +284,10 @@ TEST(CheckpointConfig, KeysAreReadAndChecked) {
   EXPECT_EQ(d.checkpoint_period_s, 5.0);
   EXPECT_THROW(parseDaemonConfig("daemon:\n  checkpoint_period_s: 0\n", "test.yaml"),
                DaemonConfigError);
+  // The NUC profile lists both keys with the defaults.
+  const DaemonFiles nuc = loadDaemonFiles(std::string(TOPEX_SOURCE_DIR) + "/config/nuc.yaml");
+  EXPECT_TRUE(nuc.daemon.state_dir.empty());
+  EXPECT_EQ(nuc.daemon.checkpoint_period_s, 5.0);
 }
 
 TEST(CheckStateDir, SaysWhatIsWrongWithThePath) {

@@ -63,6 +63,7 @@ struct CheckpointStats {
   std::uint64_t last_bytes = 0;
   double last_write_ms = 0.0;    // serialise, write, fsync, rename and fsync the folder
   double max_write_ms = 0.0;
+  double mean_write_ms = 0.0;
   int last_graph_nodes = 0;      // of the last checkpoint written
   bool final_written = false;    // the last one, at a clean stop
 };
@@ -110,6 +111,7 @@ class CheckpointWriter final : public StateSink {
   std::atomic<std::uint64_t> last_bytes_{0};
   std::atomic<double> last_write_ms_{0.0};
   std::atomic<double> max_write_ms_{0.0};
+  std::atomic<double> total_write_ms_{0.0};
   std::atomic<int> last_graph_nodes_{0};
   std::atomic<bool> final_written_{false};
   std::atomic<bool> stopped_{false};

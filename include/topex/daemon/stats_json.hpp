@@ -24,6 +24,7 @@ struct ResumeInfo {
   bool resumed = false;
   double known_volume_at_start_m3 = 0.0;  // of the map as loaded
   int graph_nodes_at_start = 0;
+  double restore_ms = 0.0;                // the pipeline taking the loaded state in
   ResumeResult load;                      // what the state folder held (load.loaded unused)
 };
 
