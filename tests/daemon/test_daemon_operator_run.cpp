@@ -1,6 +1,6 @@
 // The operator's controls on the running daemon (the built binaries, sim sensor): `topex ctl`
 // pauses the vehicle (it stops), a ground station's COMMAND_LONG resumes it (answered with a
-// COMMAND_ACK on the MAVLink link; it flies on), and `home` brings it back towards its start.
+// COMMAND_ACK on the MAVLink link; it flies on), and `home` brings it back to its start, where it holds.
 
 #include <gtest/gtest.h>
 
@@ -63,7 +63,7 @@ TEST(DaemonOperator, PauseResumeHomeFromTheControlSocketAndAGroundStationsComman
   const std::string gcs_bind = "127.0.0.1:" + std::to_string(port + 1);
   const std::string stats = tempPath("stats.json");
   fc::UdpSocket gcs(gcs_bind);
-  Subprocess daemon({TOPEX_DAEMON_BINARY, "--world", "cave", "--duration", "40", "--control-socket",
+  Subprocess daemon({TOPEX_DAEMON_BINARY, "--world", "cave", "--duration", "75", "--control-socket",
                      socket, "--fc-bind", fc_bind, "--fc-send", gcs_bind, "--stats", stats},
                     tempPath("topexd.log"));
   // Up and exploring: the socket answers status.
@@ -142,6 +142,19 @@ TEST(DaemonOperator, PauseResumeHomeFromTheControlSocketAndAGroundStationsComman
   EXPECT_TRUE(state == "returning_home" || state == "home") << after.dump(2);
   EXPECT_LT((positionOf(after) - home).norm(), away - 1.0)
       << "not closer to home: " << away << " m before, " << (positionOf(after) - home).norm();
+  // It gets there (within home_reached_distance, 1 m), says so, and holds.
+  nlohmann::json there = after;
+  for (const auto until = std::chrono::steady_clock::now() + 30s;
+       there["status"]["state"] != "home" && std::chrono::steady_clock::now() < until;) {
+    std::this_thread::sleep_for(500ms);
+    there = ctl(socket, "status").second;
+  }
+  ASSERT_EQ(there["status"]["state"], "home") << there.dump(2) << readFile(tempPath("topexd.log"));
+  const Eigen::Vector3d arrived = positionOf(there);
+  EXPECT_LT((arrived - home).norm(), 1.5) << "home, but " << (arrived - home).norm() << " m away";
+  std::this_thread::sleep_for(2s);
+  EXPECT_LT((positionOf(ctl(socket, "status").second) - arrived).norm(), 0.2)
+      << "did not hold at home";
 
   r = ctl(socket, "stop");
   EXPECT_EQ(r.first, 0);
