@@ -209,11 +209,15 @@ TEST(CheckpointWriter, WritesWholeFilesAndCountsFailures) {
   CheckpointWriter writer(dir.path, "test", spdlog::default_logger());
   writer.start();
   for (int i = 0; i < 3; ++i) writer.offer(smallState(i));
-  ASSERT_TRUE(waitFor([&] { return writer.stats().written >= 1; }, 5s));
+  // Every snapshot written or replaced by a newer one (stop() would drop one still waiting).
+  ASSERT_TRUE(waitFor([&] {
+    const CheckpointStats c = writer.stats();
+    return c.written + c.superseded == 3;
+  }, 5s));
   writer.stop();
   const CheckpointStats s = writer.stats();
   EXPECT_EQ(s.offered, 3u);
-  EXPECT_EQ(s.written + s.superseded, 3u) << "every snapshot written or replaced by a newer one";
+  EXPECT_GE(s.written, 1u);
   EXPECT_EQ(s.failed, 0u);
   EXPECT_GT(s.last_bytes, 0u);
   EXPECT_FALSE(fs::exists(dir.path / "checkpoint.tpxstate.tmp"));
