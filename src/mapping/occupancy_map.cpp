@@ -135,14 +135,30 @@ void forRayKeys(const octomap::OcTree& tree, const octomap::point3d& origin,
       t_delta[i] = std::numeric_limits<double>::max();
     }
   }
+  // The loop of computeRayKeys with the key and t_max held in registers rather than indexed
+  // arrays; the same comparisons and additions in the same order, so the same cells.
+  octomap::key_type kx = key[0], ky = key[1], kz = key[2];
+  const octomap::key_type ex = key_end[0], ey = key_end[1], ez = key_end[2];
+  const octomap::key_type sx = static_cast<octomap::key_type>(step[0]),
+                          sy = static_cast<octomap::key_type>(step[1]),
+                          sz = static_cast<octomap::key_type>(step[2]);
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  const double dx = t_delta[0], dy = t_delta[1], dz = t_delta[2];
+  const double len = length;
   while (true) {
-    const unsigned dim = (t_max[0] < t_max[1]) ? (t_max[0] < t_max[2] ? 0 : 2)
-                                               : (t_max[1] < t_max[2] ? 1 : 2);
-    key[dim] = static_cast<octomap::key_type>(key[dim] + step[dim]);
-    t_max[dim] += t_delta[dim];
-    if (key == key_end) return;
-    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
-    visit(key);
+    if (tx < ty && tx < tz) {
+      kx = static_cast<octomap::key_type>(kx + sx);
+      tx += dx;
+    } else if (!(tx < ty) && ty < tz) {
+      ky = static_cast<octomap::key_type>(ky + sy);
+      ty += dy;
+    } else {
+      kz = static_cast<octomap::key_type>(kz + sz);
+      tz += dz;
+    }
+    if (kx == ex && ky == ey && kz == ez) return;
+    if (std::min(std::min(tx, ty), tz) > len) return;
+    visit(octomap::OcTreeKey(kx, ky, kz));
   }
 }
 
@@ -265,14 +281,17 @@ std::size_t validNodeBytes(std::string_view bytes, std::size_t pos, int depth) {
 
 OccupancyMap::OccupancyMap(const MapParams& params) : params_(params), tree_(makeTree(params)) {}
 
-// Free and hit bits of one scan's cells in 64³-key blocks aligned to octree nodes, each block in
-// Morton order: walking the blocks in Morton order and their set bits in order yields the
-// updates already sorted for applyUpdates, and every cell only once (a hit overrides misses of
-// the same scan, as in OctoMap's computeUpdate).
+// Free, hit and end bits of one scan's cells in 64³-key blocks aligned to octree nodes, each
+// block in Morton order: walking the blocks in Morton order and their set bits in order yields
+// the updates already sorted for applyUpdates, and every cell only once (a hit overrides misses
+// of the same scan, as in OctoMap's computeUpdate). The end bits mark the cells whose ray has
+// been cast, so that a scan's many points in one cell cast one ray (computeDiscreteUpdate)
+// without sorting the points.
 struct OccupancyMap::ScanScratch {
   static constexpr int kBlockBits = 6;
   static constexpr int kBlockSide = 1 << kBlockBits;
   static constexpr std::size_t kBlockWords = (std::size_t{1} << (3 * kBlockBits)) / 64;
+  enum Kind : std::size_t { kFree = 0, kHit = 1, kEnd = 2 };  // word arrays of a block, in order
 
   explicit ScanScratch(int range_keys) {
     grid = ((2 * range_keys) >> kBlockBits) + 2;
@@ -282,9 +301,7 @@ struct OccupancyMap::ScanScratch {
 
   void begin(const octomap::OcTreeKey& origin, int range_keys) {
     for (int b : used) {
-      std::fill_n(free_bits.begin() + static_cast<std::ptrdiff_t>(blocks[b].offset), kBlockWords,
-                  0);
-      std::fill_n(hit_bits.begin() + static_cast<std::ptrdiff_t>(blocks[b].offset), kBlockWords,
+      std::fill_n(bits.begin() + static_cast<std::ptrdiff_t>(blocks[b].offset), 3 * kBlockWords,
                   0);
       table[blocks[b].table_index] = -1;
     }
@@ -293,8 +310,8 @@ struct OccupancyMap::ScanScratch {
     for (int i = 0; i < 3; ++i) lo[i] = (static_cast<int>(origin[i]) - range_keys) >> kBlockBits;
   }
 
-  // Word array (free or hit) and bit of key k, or nullptr outside the grid.
-  std::uint64_t* bit(const octomap::OcTreeKey& k, bool hit, std::uint64_t& mask) {
+  // The word of key k in the block's `kind` array and its bit, or nullptr outside the grid.
+  std::uint64_t* bit(const octomap::OcTreeKey& k, Kind kind, std::uint64_t& mask) {
     const int bx = (k[0] >> kBlockBits) - lo[0], by = (k[1] >> kBlockBits) - lo[1],
               bz = (k[2] >> kBlockBits) - lo[2];
     if (bx != last[0] || by != last[1] || bz != last[2]) {
@@ -304,19 +321,18 @@ struct OccupancyMap::ScanScratch {
     const std::uint64_t local =
         spread[k[0] & m] | (spread[k[1] & m] << 1) | (spread[k[2] & m] << 2);
     mask = std::uint64_t{1} << (local & 63);
-    return (hit ? hit_bits.data() : free_bits.data()) + last_offset + (local >> 6);
+    return bits.data() + last_offset + kind * kBlockWords + (local >> 6);
   }
 
   // Points `last` at the block of k (allocating it on first touch); false outside the grid.
-  bool findBlock(const octomap::OcTreeKey& k, int bx, int by, int bz) {
+  [[gnu::noinline]] bool findBlock(const octomap::OcTreeKey& k, int bx, int by, int bz) {
     if (bx < 0 || by < 0 || bz < 0 || bx >= grid || by >= grid || bz >= grid) return false;
     const std::size_t ti = static_cast<std::size_t>((bx * grid + by) * grid + bz);
     if (table[ti] < 0) {
       const int b = static_cast<int>(used.size());
       if (static_cast<std::size_t>(b) == blocks.size()) {
-        blocks.push_back({free_bits.size(), 0, 0});
-        free_bits.resize(free_bits.size() + kBlockWords, 0);
-        hit_bits.resize(hit_bits.size() + kBlockWords, 0);
+        blocks.push_back({bits.size(), 0, 0});
+        bits.resize(bits.size() + 3 * kBlockWords, 0);
       }
       blocks[static_cast<std::size_t>(b)].table_index = ti;
       blocks[static_cast<std::size_t>(b)].morton =
@@ -333,7 +349,7 @@ struct OccupancyMap::ScanScratch {
     return true;
   }
 
-  // Morton codes of all set cells, ascending, with kHitFlag on hits.
+  // Morton codes of all set free or hit cells, ascending, with kHitFlag on hits.
   void collect() {
     updates.clear();
     std::sort(used.begin(), used.end(), [&](int a, int b) {
@@ -342,9 +358,11 @@ struct OccupancyMap::ScanScratch {
     for (int b : used) {
       const Block& blk = blocks[static_cast<std::size_t>(b)];
       const std::uint64_t base = blk.morton << (3 * kBlockBits);
+      const std::uint64_t* free_words = bits.data() + blk.offset + kFree * kBlockWords;
+      const std::uint64_t* hit_words = bits.data() + blk.offset + kHit * kBlockWords;
       for (std::size_t w = 0; w < kBlockWords; ++w) {
-        const std::uint64_t hits = hit_bits[blk.offset + w];
-        std::uint64_t any = free_bits[blk.offset + w] | hits;
+        const std::uint64_t hits = hit_words[w];
+        std::uint64_t any = free_words[w] | hits;
         while (any != 0) {
           const int i = std::countr_zero(any);
           any &= any - 1;
@@ -356,7 +374,7 @@ struct OccupancyMap::ScanScratch {
   }
 
   struct Block {
-    std::size_t offset;       // first word in free_bits / hit_bits
+    std::size_t offset;       // first word of its free, hit and end arrays in `bits`
     std::size_t table_index;  // slot in `table`
     std::uint64_t morton;     // Morton code of the block's coordinates (key >> kBlockBits)
   };
@@ -368,8 +386,9 @@ struct OccupancyMap::ScanScratch {
   std::vector<int> table;  // grid³ slots → index into blocks, -1 when untouched
   std::vector<Block> blocks;
   std::vector<int> used;   // blocks touched by the current scan
-  std::vector<std::uint64_t> free_bits, hit_bits;
-  std::vector<std::uint64_t> ends, updates;
+  std::vector<std::uint64_t> bits;
+  std::vector<std::uint64_t> ends;  // end cells outside the grid (packed keys)
+  std::vector<std::uint64_t> updates;
 };
 
 OccupancyMap OccupancyMap::copy() const {
@@ -394,31 +413,38 @@ void OccupancyMap::insertScan(std::span<const Eigen::Vector3d> points,
   ScanScratch& sc = *scratch_;
   sc.begin(origin_key, range_keys);
 
-  // End points discretised to their cells (OctoMap's computeDiscreteUpdate): one ray per cell.
+  // One ray per end cell (OctoMap's computeDiscreteUpdate), to the cell's centre; the same
+  // arithmetic as OctoMap's computeUpdate, so both pick the same cells. The order in which the
+  // rays are cast does not matter: they only set bits.
+  std::uint64_t mask = 0;
+  const auto cast = [&](const octomap::OcTreeKey& k) {
+    const octomap::point3d p = tree.keyToCoord(k);
+    const bool in_range = (p - o).norm() <= range;
+    const octomap::point3d end =
+        in_range ? p : o + (p - o).normalized() * static_cast<float>(range);
+    forRayKeys(tree, o, end, [&](const octomap::OcTreeKey& rk) {
+      if (std::uint64_t* w = sc.bit(rk, ScanScratch::kFree, mask)) *w |= mask;
+    });
+    if (in_range) {
+      if (std::uint64_t* w = sc.bit(k, ScanScratch::kHit, mask)) *w |= mask;
+    }
+  };
   sc.ends.clear();
   for (const Eigen::Vector3d& p : points) {
     if (!p.allFinite()) continue;
     octomap::OcTreeKey k;
-    if (tree.coordToKeyChecked(toPoint(p), k)) sc.ends.push_back(packKey(k));
+    if (!tree.coordToKeyChecked(toPoint(p), k)) continue;
+    if (std::uint64_t* w = sc.bit(k, ScanScratch::kEnd, mask)) {
+      if ((*w & mask) != 0) continue;  // this cell's ray is already cast
+      *w |= mask;
+      cast(k);
+    } else {
+      sc.ends.push_back(packKey(k));  // beyond the grid, so beyond range: few, sorted once
+    }
   }
   std::sort(sc.ends.begin(), sc.ends.end());
   sc.ends.erase(std::unique(sc.ends.begin(), sc.ends.end()), sc.ends.end());
-
-  std::uint64_t mask = 0;
-  for (std::uint64_t packed : sc.ends) {
-    const octomap::OcTreeKey k = unpackKey(packed);
-    const octomap::point3d p = tree.keyToCoord(k);
-    const bool in_range = (p - o).norm() <= range;
-    // Same arithmetic as OctoMap's computeUpdate, so both pick the same cells.
-    const octomap::point3d end =
-        in_range ? p : o + (p - o).normalized() * static_cast<float>(range);
-    forRayKeys(tree, o, end, [&](const octomap::OcTreeKey& rk) {
-      if (std::uint64_t* w = sc.bit(rk, false, mask)) *w |= mask;
-    });
-    if (in_range) {
-      if (std::uint64_t* w = sc.bit(k, true, mask)) *w |= mask;
-    }
-  }
+  for (std::uint64_t packed : sc.ends) cast(unpackKey(packed));
   sc.collect();
   if (sc.updates.empty()) return;
 

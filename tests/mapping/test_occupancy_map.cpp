@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -135,6 +136,38 @@ TEST(OccupancyMap, AgreesWithOctomapInsertPointCloud) {
   }
   EXPECT_GT(occupied, 500u);
   EXPECT_EQ(occupiedCentres(map.octree()).size() > 0, true);
+}
+
+// insertScan casts one ray per end cell however often and in whatever order the scan lists its
+// points (a bitmap near the sensor, a sort beyond it): a shuffled scan with every point twice,
+// and points far past the scratch grid around the sensor, give OctoMap's map exactly.
+TEST(OccupancyMap, AgreesWithOctomapForRepeatedShuffledAndFarPoints) {
+  MapParams params;
+  params.detection_range = 5.0;
+  SyntheticWorld world = boxRoom();
+  world.solids.push_back({Vector3d(-0.6, 0.8, -1.4), Vector3d(0.2, 1.4, 0.6)});
+  const auto dirs = test::sphereDirections(6000);
+  std::mt19937 rng(7);
+  OccupancyMap map(params);
+  octomap::OcTree ref(params.resolution);
+  ref.setProbHit(params.prob_hit);
+  ref.setProbMiss(params.prob_miss);
+  ref.setClampingThresMin(params.clamp_min);
+  ref.setClampingThresMax(params.clamp_max);
+  ref.setOccupancyThres(params.occupancy_threshold);
+  for (const Vector3d& o : {Vector3d(0.13, -0.41, 0.07), Vector3d(-2.1, 1.9, 0.9)}) {
+    std::vector<Vector3d> pts = world.scan(o, dirs);
+    for (std::size_t i = 0; i < dirs.size(); i += 3) pts.push_back(o + 80.0 * dirs[i]);  // far
+    const std::size_t n = pts.size();
+    for (std::size_t i = 0; i < n; ++i) pts.push_back(pts[i]);
+    std::shuffle(pts.begin(), pts.end(), rng);
+    map.insertScan(pts, o);
+    ref.insertPointCloud(toCloud(pts), octomap::point3d(o.x(), o.y(), o.z()),
+                         params.detection_range, false, true);
+  }
+  const auto ours = leafCells(map.octree());
+  EXPECT_EQ(ours, leafCells(ref));
+  EXPECT_GT(occupiedCentres(map.octree()).size(), 300u);
 }
 
 // Inner nodes must hold the max of their children (OctoMap's invariant), which lazy insertion
