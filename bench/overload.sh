@@ -5,7 +5,8 @@
 # the machine allows it); and the same load with every stage at normal scheduling (the config's
 # fifo_priority values set to 0), the case of a machine that grants no real-time priority.
 # An independent autopilot (tools/mavlink_peer/autopilot.js, node-mavlink) times each setpoint on
-# arrival; the daemon's memory is sampled every second. Prints a Markdown table: the stream's rate
+# arrival, at SCHED_FIFO priority 90 where the machine allows it, so that the gaps are the
+# daemon's and not the observer's own wait for a core; the daemon's memory is sampled every second. Prints a Markdown table: the stream's rate
 # and gaps, deadline misses, shed and dropped work, latencies and peak memory.
 #
 #   bench/overload.sh [SECONDS [CONFIG [OUT]]]    defaults: 120, config/nuc.yaml, /tmp/topex-overload
@@ -29,7 +30,10 @@ sed -E 's/fifo_priority: *[0-9]+/fifo_priority: 0/g' "$config" >"$out/normal.yam
 run() {
   local name=$1 cfg=$2 stress=$3
   echo "overload.sh: $name: ${seconds} s on cores $cores$([ "$stress" = 1 ] && echo ", stress-ng --cpu $ncores")"
-  node tools/mavlink_peer/autopilot.js --seconds "$((seconds + 60))" --pose >"$out/$name.autopilot.txt" &
+  local observer=()
+  chrt -f 90 true 2>/dev/null && observer=(chrt -f 90)
+  "${observer[@]}" node tools/mavlink_peer/autopilot.js --seconds "$((seconds + 60))" --pose \
+    >"$out/$name.autopilot.txt" &
   local autopilot=$!
   local port=
   for _ in $(seq 100); do

@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <poll.h>
+#include <pthread.h>
 #include <sched.h>
-#include <sys/prctl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -114,7 +116,9 @@ std::uint64_t procStatusKb(pid_t pid, const std::string& key) {
 }
 
 // The autopilot on loopback: heartbeat twice a second and a position ten times a second to the
-// daemon once it has spoken; every setpoint and STATUSTEXT timed on arrival.
+// daemon once it has spoken; every setpoint and STATUSTEXT timed on arrival. Its thread asks for
+// SCHED_FIFO, so that where the machine grants it the gaps timed are the daemon's and not this
+// thread's own wait behind the burners (without it they include that wait: stricter, not looser).
 class Autopilot {
  public:
   explicit Autopilot(Clock::time_point begin) : begin_(begin), socket_("127.0.0.1:0") {
@@ -128,6 +132,7 @@ class Autopilot {
   Autopilot& operator=(const Autopilot&) = delete;
 
   int port() const { return socket_.localAddress().port; }
+  bool realtime() const { return realtime_; }
   std::vector<double> setpoints() const {
     std::lock_guard lock(mutex_);
     return setpoint_s_;
@@ -139,6 +144,8 @@ class Autopilot {
 
  private:
   void run() {
+    const sched_param param{.sched_priority = 90};
+    realtime_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
     mav::DatagramParser parser;
     mav::Sender fcu(1, mav::kMavCompIdAutopilot1);
     std::vector<std::uint8_t> buf(mav::kMaxDatagramLen);
@@ -183,6 +190,7 @@ class Autopilot {
   Clock::time_point begin_;
   fc::UdpSocket socket_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> realtime_{false};
   mutable std::mutex mutex_;
   std::vector<double> setpoint_s_;
   std::vector<std::string> status_;
@@ -245,7 +253,8 @@ TEST(DaemonOverload, KeepsStreamingOnTimeWithEveryCoreBusy) {
   double max_gap = 0.0;
   for (std::size_t i = 1; i < sp.size(); ++i) max_gap = std::max(max_gap, sp[i] - sp[i - 1]);
   const double rate = static_cast<double>(sp.size() - 1) / (sp.back() - sp.front());
-  std::printf("setpoints: %zu at %.1f Hz, max gap %.3f s\n", sp.size(), rate, max_gap);
+  std::printf("setpoints: %zu at %.1f Hz, max gap %.3f s (timed %s)\n", sp.size(), rate, max_gap,
+              autopilot.realtime() ? "at SCHED_FIFO" : "at normal priority");
   EXPECT_LT(max_gap, 0.5);
   EXPECT_GT(rate, 8.0);  // 10 Hz by default, and a setpoint at once for each new goal
 
