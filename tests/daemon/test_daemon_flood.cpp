@@ -505,7 +505,7 @@ constexpr double kRatePerPort = 150'000.0;  // datagrams/s
 constexpr std::uint64_t kLimitPerPort = 450'000;
 constexpr auto kFloodFor = std::chrono::milliseconds(4000);
 // Of what was sent, the share the daemon must have read and counted (the rest the kernel dropped
-// at the full receive buffer): measured 34–75 % per port on a busy 2-core machine (RELIABILITY.md).
+// at the full receive buffer): measured 43–95 % per port on a busy 2-core machine (RELIABILITY.md).
 constexpr double kCountedShare = 0.05;
 
 TEST(DaemonFlood, GarbageOnEveryPortWhileFlyingTheVlp16Mission) {
