@@ -24,6 +24,27 @@ const char* statusName(PlannerStatus status) noexcept {
   return "?";
 }
 
+ModeCode modeCode(const std::string& mode) noexcept {
+  if (mode.empty()) return ModeCode::None;
+  if (mode == "local") return ModeCode::Local;
+  if (mode == "global") return ModeCode::Global;
+  if (mode == "global-uncertain") return ModeCode::GlobalUncertain;
+  if (mode == "home") return ModeCode::Home;
+  return ModeCode::Other;
+}
+
+const char* modeName(ModeCode code) noexcept {
+  switch (code) {
+    case ModeCode::None: return "";
+    case ModeCode::Local: return "local";
+    case ModeCode::Global: return "global";
+    case ModeCode::GlobalUncertain: return "global-uncertain";
+    case ModeCode::Home: return "home";
+    case ModeCode::Other: return "other";
+  }
+  return "?";
+}
+
 SerialPipeline::SerialPipeline(const ExplorerParams& explorer, const DaemonConfig& config,
                                const rt::Clock& clock, rt::DeadlineMonitor& monitor,
                                rt::TimePoint t0)
@@ -96,8 +117,9 @@ bool SerialPipeline::step() {
   }
   offerCheckpoint(current_.pose, t);
   monitor_.record(stage_, start, clock_.now(), current_.stamp);
-  scans_planned_.fetch_add(1, std::memory_order_relaxed);
   publish(plan, current_);
+  // After the plan is out: a reader that sees the count finds the plan.
+  scans_planned_.fetch_add(1, std::memory_order_release);
   return true;
 }
 
@@ -134,6 +156,7 @@ void SerialPipeline::publish(const PlanOutput& plan, const ScanMessage& scan) {
   plans_out_.fetch_add(1, std::memory_order_relaxed);
 
   last_mode_ = plan.mode;
+  mode_code_.store(static_cast<std::uint8_t>(modeCode(plan.mode)), std::memory_order_relaxed);
   status_.store(static_cast<int>(plan.status), std::memory_order_relaxed);
   const TopologicalGraph& graph = *explorer_.graph();
   coverage_nodes_.store(graph.numNodes(NodeKind::Coverage), std::memory_order_relaxed);
@@ -148,7 +171,7 @@ PipelineStats SerialPipeline::stats() const {
   PipelineStats s;
   s.kind = "serial";
   s.scans_in = scans_.pushed();
-  s.scans_planned = scans_planned_.load(std::memory_order_relaxed);
+  s.scans_planned = scans_planned_.load(std::memory_order_acquire);
   s.shed = shed_.load(std::memory_order_relaxed);
   s.plans_out = plans_out_.load(std::memory_order_relaxed);
   s.rings.push_back({"scans", scans_.pushed(), scans_.dropped(), scans_.capacity(),
@@ -164,6 +187,7 @@ PipelineStats SerialPipeline::stats() const {
   s.coverage_nodes = coverage_nodes_.load(std::memory_order_relaxed);
   s.frontier_nodes = frontier_nodes_.load(std::memory_order_relaxed);
   s.graph_nodes = s.coverage_nodes + s.frontier_nodes;
+  s.mode = modeName(static_cast<ModeCode>(mode_code_.load(std::memory_order_relaxed)));
   if (stopped_.load() || !thread_) {
     // The planning thread is joined: its state is ours to read.
     s.mode = last_mode_;

@@ -388,6 +388,7 @@ void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64
   }
   has_goal_.store(plan.goal.has_value(), std::memory_order_release);
   last_mode_ = plan.mode;
+  mode_code_.store(static_cast<std::uint8_t>(modeCode(plan.mode)), std::memory_order_relaxed);
 
   PlanMessage message{std::move(plan), pose, origin, seq, path_version_};
   plans_.push(std::move(message));
@@ -426,6 +427,7 @@ PipelineStats StagedPipeline::stats() const {
   s.coverage_nodes = coverage_nodes_.load(std::memory_order_relaxed);
   s.frontier_nodes = frontier_nodes_.load(std::memory_order_relaxed);
   s.graph_nodes = s.coverage_nodes + s.frontier_nodes;
+  s.mode = modeName(static_cast<ModeCode>(mode_code_.load(std::memory_order_relaxed)));
   if (stopped_.load() || !threads_[0]) {
     s.mode = last_mode_;
     s.graph_edges = static_cast<int>(graph_.graph().edges().size());

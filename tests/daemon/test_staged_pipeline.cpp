@@ -81,14 +81,23 @@ TEST(StagedPipeline, EveryStageRunsOnItsThreadAndPlansReachBothReaders) {
   }
   ASSERT_TRUE(waitFor([&] { return f.monitor.snapshot().stages[4].service.count >= 3; }, 10s))
       << "the planning stage did not see three periods";
+  // The planning stage takes the last pose after ingest counted its scan: read on until the
+  // plan of the newest pose comes (each read takes the newest plan not yet taken).
   PlanMessage fc;
   PlanMessage sim;
-  ASSERT_TRUE(pipeline.latestPlan(PlanReader::FcLink, fc));
-  ASSERT_TRUE(pipeline.latestPlan(PlanReader::Sensor, sim));
+  bool got_fc = false;
+  bool got_sim = false;
+  ASSERT_TRUE(waitFor([&] {
+    got_fc = pipeline.latestPlan(PlanReader::FcLink, fc) || got_fc;
+    got_sim = pipeline.latestPlan(PlanReader::Sensor, sim) || got_sim;
+    return got_fc && got_sim && fc.scan_seq == kScans - 1 && sim.scan_seq == kScans - 1;
+  }, 5s)) << "plans of scans " << fc.scan_seq << " and " << sim.scan_seq;
   EXPECT_EQ(fc.scan_seq, kScans - 1) << "keep-latest: the plan trimmed at the newest pose";
   EXPECT_EQ(sim.scan_seq, kScans - 1);
   EXPECT_FALSE(fc.plan.path.empty()) << "the start of the cave has frontiers to fly to";
   EXPECT_GE(fc.path_version, 1u);
+  EXPECT_EQ(pipeline.stats().mode, fc.plan.mode) << "the mode, read while the stages run";
+  EXPECT_FALSE(pipeline.stats().mode.empty());
   pipeline.stop();
 
   const PipelineStats s = pipeline.stats();

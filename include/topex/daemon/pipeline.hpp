@@ -68,4 +68,10 @@ class Pipeline {
 
 const char* statusName(PlannerStatus status) noexcept;
 
+// The planner's mode as a number, so the thread that plans can publish it in an atomic (no
+// lock, no string copy) for stats() read from any thread while running.
+enum class ModeCode : std::uint8_t { None = 0, Local, Global, GlobalUncertain, Home, Other };
+ModeCode modeCode(const std::string& mode) noexcept;
+const char* modeName(ModeCode code) noexcept;  // "" for None
+
 }  // namespace topex::daemon

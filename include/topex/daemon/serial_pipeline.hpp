@@ -73,6 +73,7 @@ class SerialPipeline final : public Pipeline, public CheckpointedPipeline {
   std::optional<double> next_checkpoint_t_;
   std::uint64_t path_version_ = 0;
   std::string last_mode_;
+  std::atomic<std::uint8_t> mode_code_{0};  // ModeCode of last_mode_, for stats() while running
 
   // Written by the planning thread, read by stats() from anywhere.
   std::atomic<std::uint64_t> scans_planned_{0};

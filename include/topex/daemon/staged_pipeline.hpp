@@ -167,6 +167,7 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   std::vector<Eigen::Vector3d> sent_path_;
   std::uint64_t path_version_ = 0;
   std::string last_mode_;
+  std::atomic<std::uint8_t> mode_code_{0};  // ModeCode of last_mode_, for stats() while running
 
   // Counters, written by the stages, read by stats() from anywhere.
   std::atomic<std::uint64_t> scans_planned_{0};
