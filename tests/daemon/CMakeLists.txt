@@ -61,7 +61,7 @@ target_compile_definitions(test_daemon_operator_run PRIVATE
   TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>" TOPEX_BINARY="$<TARGET_FILE:topex>")
 add_dependencies(test_daemon_operator_run topexd topex)
 # Garbage floods on every port the running daemon listens on, while it flies (RELIABILITY.md).
-topex_add_test(test_daemon_flood SERIAL SOURCES test_daemon_flood.cpp
+topex_add_test(test_daemon_flood SERIAL SOURCES test_daemon_flood.cpp garbage.cpp
   DEPS topex_fc topex_mavlink topex_sensors nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(test_daemon_flood PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>"
   TOPEX_BINARY="$<TARGET_FILE:topex>")
