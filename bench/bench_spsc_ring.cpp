@@ -3,7 +3,12 @@
 // to core 0 and the consumer to core 1; run under `taskset -c 0,1`.
 //
 // Each iteration moves kBatch items and ends when the consumer has received all of them, so
-// the rate counts delivered items, not items parked in the buffer.
+// the rate counts delivered items, not items parked in the buffer. Every queue moves one item
+// per call, copied in from the producer's local and out into the consumer's, through its own
+// documented per-item API. On this shared VM the rate of all three swings several-fold with
+// where the host runs the two vCPUs, so compare them in one run with
+// --benchmark_enable_random_interleaving=true (bench/micro.sh does), which spreads every
+// queue's repetitions over the same minutes.
 
 #include "topex_rt/spsc_ring.hpp"
 

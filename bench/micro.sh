@@ -5,9 +5,12 @@
 # Usage: bench/micro.sh [OUT_DIR [BENCHMARK_FLAGS...]]
 #   OUT_DIR defaults to build-bench/micro (JSON and console output go there); further flags go
 #   to every benchmark binary, e.g. --benchmark_min_time=0.01 for a quick check of the script.
+#   TOPEX_BENCH_BUILD names another build directory (default build-bench).
+# The ring benchmark runs 9 repetitions in random order across its cases, so that the three
+# queues share the machine's good and bad minutes (its rates swing several-fold on a VM).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build-bench
+build="${TOPEX_BENCH_BUILD:-build-bench}"
 out="${1:-$build/micro}"
 extra=("${@:2}")
 [ -f "$build/CMakeCache.txt" ] ||
@@ -16,16 +19,20 @@ cmake --build "$build" -j2 --target bench_mapping bench_core bench_spsc_ring >/d
 mkdir -p "$out"
 
 flags=(--benchmark_repetitions=5 --benchmark_report_aggregates_only=true)
-run() {  # binary cores
+ring_flags=(--benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+            --benchmark_enable_random_interleaving=true)
+run() {  # binary cores [flags...]
   local name=$1 cores=$2
+  local f=("${@:3}")
+  [ ${#f[@]} -gt 0 ] || f=("${flags[@]}")
   echo "== $name, taskset -c $cores, $(uptime)" | tee "$out/$name.load"
-  taskset -c "$cores" "$build/bench/$name" "${flags[@]}" "${extra[@]}" \
+  taskset -c "$cores" "$build/bench/$name" "${f[@]}" "${extra[@]}" \
     --benchmark_out="$out/$name.json" --benchmark_out_format=json >"$out/$name.txt"
   grep -v -E '_(mean|stddev|cv)( |$)' "$out/$name.txt"
 }
 run bench_mapping 0
 run bench_core 0
-run bench_spsc_ring 0,1
+run bench_spsc_ring 0,1 "${ring_flags[@]}"
 
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys
@@ -36,7 +43,7 @@ for name in ("bench_mapping", "bench_core", "bench_spsc_ring"):
         if b.get("aggregate_name") == "median":
             med[b["run_name"]] = b
 
-print("\n== medians of 5 repetitions (wall ms, CPU ms, items/s)")
+print("\n== medians of the repetitions (wall ms, CPU ms, items/s)")
 for run, b in med.items():
     ips = b.get("items_per_second")
     print(f"{run:62s} {b['real_time']:10.3f} {b['cpu_time']:10.3f}"

@@ -290,6 +290,27 @@ TEST(SpscRing, OverAlignedElementsAreAligned) {
   }
 }
 
+// A line-sized element with only 8-byte alignment sits in one cache line, never across two
+// (each of those lines would be shared with the neighbouring slot), all the way round the
+// ring; smaller elements pack from the start of a line.
+TEST(SpscRing, LineSizedElementsEachFillOneCacheLine) {
+  struct Line {
+    std::int64_t words[8];
+  };
+  static_assert(sizeof(Line) == kCacheLine && alignof(Line) < kCacheLine);
+  SpscRing<Line> ring(8);
+  for (std::int64_t i = 0; i < 20; ++i) {
+    ASSERT_TRUE(ring.try_push(Line{{i, i, i, i, i, i, i, i}}));
+    ASSERT_NE(ring.front(), nullptr);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(ring.front()) % kCacheLine, 0u) << "item " << i;
+    EXPECT_EQ(ring.front()->words[7], i);
+    ring.pop();
+  }
+  SpscRing<std::uint32_t> small(16);
+  ASSERT_TRUE(small.try_push(1u));
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(small.front()) % kCacheLine, 0u);
+}
+
 // ---- SpscRing, concurrent ---------------------------------------------------------------
 
 void stress_in_order(std::size_t capacity, std::uint64_t n) {

@@ -33,7 +33,11 @@ inline constexpr std::size_t kCacheLine = 64;
 /// constructor; no member function allocates afterwards.
 ///
 /// Elements are constructed in place in raw storage (T needs no default constructor) and
-/// destroyed by pop() or by the destructor.
+/// destroyed by pop() or by the destructor. The slot array starts on a cache line and fills
+/// whole lines: an element of a line's size or a divisor of it lies in one line, never across
+/// two, so the consumer reading one slot does not share a line with the producer writing the
+/// next (with the heap's 16-byte alignment a 64-byte element straddled two lines, each shared
+/// with a neighbour).
 template <typename T>
 class SpscRing {
   static_assert(std::is_nothrow_destructible_v<T>, "pop() and the destructor are noexcept");
@@ -43,8 +47,7 @@ class SpscRing {
   /// two, and std::bad_alloc when the storage cannot be allocated.
   explicit SpscRing(std::size_t capacity)
       : capacity_(round_capacity(capacity)), mask_(capacity_ - 1) {
-    base_ = alloc_.allocate(capacity_ + 2 * kPadding);
-    slots_ = base_ + kPadding;
+    slots_ = static_cast<T*>(::operator new(storage_bytes(), std::align_val_t{kSlotAlign}));
   }
 
   ~SpscRing() {
@@ -52,7 +55,7 @@ class SpscRing {
     for (std::size_t i = tail_.load(std::memory_order_relaxed); i != head; ++i) {
       std::destroy_at(slot(i));
     }
-    alloc_.deallocate(base_, capacity_ + 2 * kPadding);
+    ::operator delete(slots_, storage_bytes(), std::align_val_t{kSlotAlign});
   }
 
   SpscRing(const SpscRing&) = delete;
@@ -143,9 +146,13 @@ class SpscRing {
   [[nodiscard]] std::size_t capacity() const noexcept { return capacity_; }
 
  private:
-  // Enough slots on each side of the array that no neighbouring heap object shares a cache
-  // line with the first or last slot.
-  static constexpr std::size_t kPadding = (kCacheLine - 1) / sizeof(T) + 1;
+  // The slot array starts on a line and is rounded up to whole lines, so no neighbouring heap
+  // object shares a line with the first or last slot.
+  static constexpr std::size_t kSlotAlign = alignof(T) > kCacheLine ? alignof(T) : kCacheLine;
+
+  std::size_t storage_bytes() const noexcept {
+    return (capacity_ * sizeof(T) + kCacheLine - 1) / kCacheLine * kCacheLine;
+  }
 
   static std::size_t round_capacity(std::size_t requested) {
     constexpr std::size_t kMax = (std::numeric_limits<std::size_t>::max() / sizeof(T)) / 4;
@@ -166,8 +173,6 @@ class SpscRing {
   // Read-only after construction; shared by both sides without contention.
   alignas(kCacheLine) const std::size_t capacity_;
   const std::size_t mask_;
-  [[no_unique_address]] std::allocator<T> alloc_;
-  T* base_{nullptr};
   T* slots_{nullptr};
   // alignof(SpscRing) == kCacheLine, so the size is a whole number of lines and whatever
   // follows the object starts on a line of its own.
