@@ -78,3 +78,7 @@ target_compile_definitions(test_daemon_checkpoint PRIVATE TOPEX_DAEMON_BINARY="$
 add_dependencies(test_daemon_checkpoint topexd)
 # Checkpoints in-process: the pipelines' snapshots and restore, the writer thread, loading.
 topex_add_test(test_daemon_pipeline_checkpoint SOURCES test_pipeline_checkpoint.cpp DEPS topex_daemon)
+# Memory flat in steady state: every scan through the pipeline, the map no longer growing.
+topex_add_test(test_daemon_soak SERIAL SOURCES test_daemon_soak.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_daemon_soak PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
+add_dependencies(test_daemon_soak topexd)

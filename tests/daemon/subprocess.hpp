@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -104,6 +105,16 @@ class Subprocess {
   std::string buffered_;
   std::optional<int> exit_code_;
 };
+
+// kB of a /proc/PID/status line ("VmRSS", "VmHWM"), or 0.
+inline std::uint64_t procStatusKb(pid_t pid, const std::string& key) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + ":", 0) == 0) return std::stoull(line.substr(key.size() + 1));
+  }
+  return 0;
+}
 
 inline std::string readFile(const std::string& path) {
   std::ifstream in(path);

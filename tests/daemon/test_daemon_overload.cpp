@@ -45,6 +45,7 @@ namespace fs = std::filesystem;
 namespace mav = topex::mavlink;
 using Clock = std::chrono::steady_clock;
 using test::Subprocess;
+using test::procStatusKb;
 
 std::string tempPath(const std::string& name) {
   return (fs::temp_directory_path() / ("topex-overload-" + std::to_string(getpid()) + "-" + name))
@@ -104,16 +105,6 @@ class CpuBurners {
  private:
   std::vector<pid_t> pids_;
 };
-
-// kB of a /proc/PID/status line ("VmRSS", "VmHWM"), or 0.
-std::uint64_t procStatusKb(pid_t pid, const std::string& key) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(key + ":", 0) == 0) return std::stoull(line.substr(key.size() + 1));
-  }
-  return 0;
-}
 
 // The autopilot on loopback: heartbeat twice a second and a position ten times a second to the
 // daemon once it has spoken; every setpoint and STATUSTEXT timed on arrival. Its thread asks for
