@@ -2,6 +2,8 @@
 
 #include "garbage.hpp"
 
+#include "e2e_util.hpp"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -30,10 +32,6 @@ namespace mav = topex::mavlink;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double since(Clock::time_point begin) {
-  return std::chrono::duration<double>(Clock::now() - begin).count();
-}
 
 void putLe32(Bytes& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "garbage.hpp"
+#include "e2e_util.hpp"
 #include "subprocess.hpp"
 #include "topex/fc/ned_enu.hpp"
 #include "topex/fc/udp_socket.hpp"
@@ -63,18 +64,13 @@ using test::ControlFlood;
 using test::Flooder;
 using test::Port;
 using test::Subprocess;
+using test::count;
+using test::since;
 using test::ctlStatus;
 using test::floodControlSocket;
 using test::garbagePool;
 
-std::string tempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("topex-flood-" + std::to_string(getpid()) + "-" + name))
-      .string();
-}
-
-double since(Clock::time_point begin) {
-  return std::chrono::duration<double>(Clock::now() - begin).count();
-}
+std::string tempPath(const std::string& name) { return test::tempPath("topex-flood", name); }
 
 // A loopback UDP port nobody holds right now (bound, read, closed).
 int freePort() {
@@ -89,8 +85,6 @@ nlohmann::json readJson(const std::string& path) {
   EXPECT_TRUE(in.good()) << path;
   return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
 }
-
-std::uint64_t count(const nlohmann::json& j) { return j.is_number() ? j.get<std::uint64_t>() : 0; }
 
 // ---- The setpoint stream ---------------------------------------------------------------------
 

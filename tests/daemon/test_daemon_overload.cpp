@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "e2e_util.hpp"
 #include "subprocess.hpp"
 #include "topex/fc/udp_socket.hpp"
 #include "topex/mavlink/codec.hpp"
@@ -45,18 +46,11 @@ namespace fs = std::filesystem;
 namespace mav = topex::mavlink;
 using Clock = std::chrono::steady_clock;
 using test::Subprocess;
+using test::count;
+using test::since;
 using test::procStatusKb;
 
-std::string tempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("topex-overload-" + std::to_string(getpid()) + "-" + name))
-      .string();
-}
-
-double since(Clock::time_point begin) {
-  return std::chrono::duration<double>(Clock::now() - begin).count();
-}
-
-std::uint64_t count(const nlohmann::json& j) { return j.is_number() ? j.get<std::uint64_t>() : 0; }
+std::string tempPath(const std::string& name) { return test::tempPath("topex-overload", name); }
 
 // One busy child process per core; killed and reaped on destruction.
 class CpuBurners {

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "e2e_util.hpp"
 #include "subprocess.hpp"
 
 namespace topex::daemon {
@@ -26,20 +27,15 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using test::Subprocess;
+using test::count;
+using test::since;
 using test::procStatusKb;
 
 constexpr int kRunS = 30;
 constexpr double kSettleS = 10.0;            // world built, map saturated, first checkpoints out
 constexpr std::uint64_t kMaxGrowthKb = 4096;  // over the last ~20 s: 20 kB per scan would break it
 
-std::string tempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("topex-soak-" + std::to_string(getpid()) + "-" + name))
-      .string();
-}
-
-double since(Clock::time_point begin) {
-  return std::chrono::duration<double>(Clock::now() - begin).count();
-}
+std::string tempPath(const std::string& name) { return test::tempPath("topex-soak", name); }
 
 std::uint64_t median(std::vector<std::uint64_t> v) {
   std::sort(v.begin(), v.end());
