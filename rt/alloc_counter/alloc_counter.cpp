@@ -1,15 +1,73 @@
-// Replacement global allocation functions ([new.delete]) that count per thread. The counter is
-// a trivially constructible thread_local, so touching it never allocates itself.
+// Replacement global allocation functions ([new.delete]) that count per thread, into a
+// registry of per-thread slots that other threads can read. A thread takes its slot on its first
+// allocation; the slots are a fixed array and the thread's pointer to its own is a trivially
+// constructible thread_local, so counting never allocates itself.
 #include "topex_rt/alloc_counter.hpp"
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <new>
+#include <string>
 
 namespace topex::rt::alloc_counter {
 namespace {
 
-thread_local Counts tls_counts;
+constexpr std::size_t kNameSize = 16;  // TASK_COMM_LEN
+// Slots are never reused, so that an exited thread's counts stay readable; a test process that
+// starts more threads than this shares the last slot among the rest.
+constexpr std::size_t kSlots = 4096;
+
+struct Slot {
+  std::atomic<std::uint64_t> allocations{0};
+  std::atomic<std::uint64_t> deallocations{0};
+  std::atomic<std::uint64_t> bytes{0};
+  std::atomic<pid_t> tid{0};
+  std::atomic<bool> exited{false};
+  char exit_name[kNameSize] = {};  // written by its thread before `exited` is set
+};
+
+Slot g_slots[kSlots];
+std::atomic<std::size_t> g_used{0};
+
+thread_local Slot* tls_slot = nullptr;
+
+// Marks the thread's slot exited, with its name as of then: a thread's name can no longer be
+// read from /proc once it is gone. Its destructor is registered with the C library (which uses
+// malloc, not operator new) the first time a thread touches it.
+struct ExitMark {
+  ~ExitMark() {
+    Slot* s = tls_slot;
+    if (s == nullptr) return;
+    char name[kNameSize] = {};
+    (void)prctl(PR_GET_NAME, name, 0, 0, 0);
+    std::memcpy(s->exit_name, name, kNameSize);
+    s->exited.store(true, std::memory_order_release);
+  }
+};
+
+[[gnu::noinline]] Slot* claim() {
+  const std::size_t i = std::min(g_used.fetch_add(1, std::memory_order_relaxed), kSlots - 1);
+  Slot* s = &g_slots[i];
+  s->tid.store(gettid(), std::memory_order_release);
+  tls_slot = s;
+  thread_local ExitMark mark;
+  (void)mark;
+  return s;
+}
+
+Slot& slot() {
+  Slot* s = tls_slot;
+  return s != nullptr ? *s : *claim();
+}
 
 void* allocate(std::size_t n, std::size_t alignment, bool nothrow) {
   if (n == 0) {
@@ -23,8 +81,9 @@ void* allocate(std::size_t n, std::size_t alignment, bool nothrow) {
       p = nullptr;
     }
     if (p != nullptr) {
-      ++tls_counts.allocations;
-      tls_counts.bytes += n;
+      Slot& s = slot();
+      s.allocations.fetch_add(1, std::memory_order_relaxed);
+      s.bytes.fetch_add(n, std::memory_order_relaxed);
       return p;
     }
     // The standard's loop: call the new-handler until it gives up.
@@ -49,16 +108,101 @@ void* allocate_nothrow(std::size_t n, std::size_t alignment) noexcept {
 
 void release(void* p) noexcept {
   if (p != nullptr) {
-    ++tls_counts.deallocations;
+    slot().deallocations.fetch_add(1, std::memory_order_relaxed);
     std::free(p);
   }
 }
 
 constexpr std::size_t kDefault = alignof(std::max_align_t);
 
+Counts read(const Slot& s) {
+  return {s.allocations.load(std::memory_order_relaxed),
+          s.deallocations.load(std::memory_order_relaxed),
+          s.bytes.load(std::memory_order_relaxed)};
+}
+
+// The kernel's name of a running thread of this process, "" when it has gone.
+std::string liveName(pid_t tid) {
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/self/task/%d/comm", static_cast<int>(tid));
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return {};
+  char name[kNameSize + 1] = {};
+  const ssize_t n = ::read(fd, name, kNameSize);
+  ::close(fd);
+  std::string out(name, n > 0 ? static_cast<std::size_t>(n) : 0);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\0')) out.pop_back();
+  return out;
+}
+
+std::vector<pid_t> runningTids() {
+  std::vector<pid_t> tids;
+  DIR* dir = ::opendir("/proc/self/task");
+  if (dir == nullptr) return tids;
+  while (const dirent* e = ::readdir(dir)) {
+    if (e->d_name[0] >= '0' && e->d_name[0] <= '9') tids.push_back(std::atoi(e->d_name));
+  }
+  ::closedir(dir);
+  return tids;
+}
+
 }  // namespace
 
-Counts this_thread() noexcept { return tls_counts; }
+Counts this_thread() noexcept {
+  const Slot* s = tls_slot;
+  return s != nullptr ? read(*s) : Counts{};
+}
+
+std::vector<ThreadCounts> threads() {
+  const std::vector<pid_t> running = runningTids();
+  std::vector<ThreadCounts> out;
+  std::vector<pid_t> with_slot;
+  const std::size_t used = std::min(g_used.load(std::memory_order_acquire), kSlots);
+  for (std::size_t i = 0; i < used; ++i) {
+    const Slot& s = g_slots[i];
+    ThreadCounts t;
+    t.tid = s.tid.load(std::memory_order_acquire);
+    if (t.tid == 0) continue;  // claimed, its id not stored yet: it has counted nothing
+    const bool exited = s.exited.load(std::memory_order_acquire);
+    t.running = !exited && std::find(running.begin(), running.end(), t.tid) != running.end();
+    if (t.running) {
+      t.name = liveName(t.tid);
+      with_slot.push_back(t.tid);
+    } else if (exited) {
+      t.name = std::string(s.exit_name, strnlen(s.exit_name, kNameSize));
+    }
+    t.counts = read(s);
+    out.push_back(std::move(t));
+  }
+  for (pid_t tid : running) {
+    if (std::find(with_slot.begin(), with_slot.end(), tid) != with_slot.end()) continue;
+    ThreadCounts t;
+    t.tid = tid;
+    t.running = true;
+    t.name = liveName(tid);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+Counts between(const std::vector<ThreadCounts>& before, const std::vector<ThreadCounts>& after,
+               std::string_view name, int* found) {
+  Counts sum;
+  int n = 0;
+  for (const ThreadCounts& a : after) {
+    if (!a.running || a.name != name) continue;
+    ++n;
+    Counts start;
+    for (const ThreadCounts& b : before) {
+      if (b.tid == a.tid && b.running) start = b.counts;
+    }
+    sum.allocations += a.counts.allocations - start.allocations;
+    sum.deallocations += a.counts.deallocations - start.deallocations;
+    sum.bytes += a.counts.bytes - start.bytes;
+  }
+  if (found != nullptr) *found = n;
+  return sum;
+}
 
 }  // namespace topex::rt::alloc_counter
 

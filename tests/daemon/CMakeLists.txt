@@ -82,3 +82,7 @@ topex_add_test(test_daemon_pipeline_checkpoint SOURCES test_pipeline_checkpoint.
 topex_add_test(test_daemon_soak SERIAL SOURCES test_daemon_soak.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_daemon_soak PRIVATE TOPEX_DAEMON_BINARY="$<TARGET_FILE:topexd>")
 add_dependencies(test_daemon_soak topexd)
+# Stage threads allocate nothing in steady state (STYLE.md rule 7): the counting operator new of
+# topex_rt_alloc_counter replaces the global one in this executable only.
+topex_add_test(test_daemon_alloc_steady_state SERIAL SOURCES test_alloc_steady_state.cpp
+  DEPS topex_daemon topex_rt_alloc_counter)

@@ -4,9 +4,18 @@
 // Linking topex_rt_alloc_counter replaces the global operator new and delete of the whole
 // executable with versions that forward to malloc/free and count on the calling thread. It is
 // never linked into the daemon or a library.
+//
+// Each thread's counts also sit in a process-wide registry that another thread can read, with
+// the thread's kernel id and name, so that a test can drive a whole pipeline and then ask what
+// every named stage thread (pthread_setname_np) allocated between two instants.
 #pragma once
 
+#include <sys/types.h>
+
 #include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace topex::rt::alloc_counter {
 
@@ -35,5 +44,25 @@ class Scope {
  private:
   Counts start_;
 };
+
+/// One thread's counts as another thread reads them.
+struct ThreadCounts {
+  pid_t tid = 0;
+  std::string name;      // the kernel's (at most 15 characters); as of its exit when exited
+  bool running = false;  // false once the thread has exited
+  Counts counts;
+};
+
+/// Every thread of the process that is running now (whether it ever allocated or not) and
+/// every exited thread that allocated, in the order they first allocated (then the others).
+/// Call it from any thread; it allocates on the caller only.
+[[nodiscard]] std::vector<ThreadCounts> threads();
+
+/// What each running thread named `name` counted between two threads() readings: the
+/// difference per thread id (a thread absent from `before` counts from zero), summed over the
+/// threads of that name. `found` says how many such threads `after` holds.
+[[nodiscard]] Counts between(const std::vector<ThreadCounts>& before,
+                             const std::vector<ThreadCounts>& after, std::string_view name,
+                             int* found = nullptr);
 
 }  // namespace topex::rt::alloc_counter
