@@ -72,6 +72,12 @@ NetworkSensor::NetworkSensor(const DaemonConfig& config, const rt::Clock& clock,
       buffer_(kBufferSize),
       assembler_(assemblerParams(config.sensor_input)),
       reassembler_(reassemblerParams(config.sensor_input)) {
+  // The assembler and the reassembler fill scan_ after reserving it to their maximum: buffers of
+  // that size come back from the pipeline, so neither allocates on the sensor thread.
+  pipeline_.reservePointBuffers(vlp16_
+                                    ? assemblerParams(config.sensor_input).max_points_per_rotation
+                                    : reassemblerParams(config.sensor_input).max_points_per_scan);
+  (void)pipeline_.takePointBuffer(scan_.points);
 }
 
 NetworkSensor::~NetworkSensor() { stop(); }
@@ -224,6 +230,9 @@ void NetworkSensor::publish(const Pose& pose, rt::TimePoint stamp, rt::TimePoint
   ScanMessage message;
   message.scan = std::move(scan_);
   scan_ = Scan{};
+  // The next scan fills a recycled buffer; when none is back yet its filler allocates one (the
+  // pipeline counts the miss).
+  (void)pipeline_.takePointBuffer(scan_.points);
   message.pose = pose;
   message.stamp = std::min(stamp, received);
   message.seq = seq_++;

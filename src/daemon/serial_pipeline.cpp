@@ -2,6 +2,7 @@
 
 #include "topex/graph/topological_graph.hpp"
 
+#include <bit>
 #include <chrono>
 #include <utility>
 
@@ -56,7 +57,9 @@ SerialPipeline::SerialPipeline(const ExplorerParams& explorer, const DaemonConfi
       shed_age_(fromMs(config.shed_age_ms)),
       explorer_(explorer),
       scans_(config.scans.capacity, config.scans.policy),
-      plans_(config) {
+      plans_(config),
+      // One per scan in flight: the sensor's, the edge's, this thread's, one on its way back.
+      point_buffers_(std::bit_ceil(config.scans.capacity) + 3, 1) {
 }
 
 SerialPipeline::~SerialPipeline() { stop(); }
@@ -94,12 +97,14 @@ bool SerialPipeline::step() {
   // rather than planning on old data ever later. The newest scan is always planned on.
   if (shed_age_ > rt::Duration::zero() && start - current_.stamp > shed_age_ && !scans_.empty()) {
     shed_.fetch_add(1, std::memory_order_relaxed);
+    point_buffers_.give(0, current_.scan.points);
     return true;
   }
   // The planner's clock is the sensor's (Scan::stamp), not the arrival time, so that a replay
   // cuts the same planning periods as the flight did.
   const double t = current_.scan.stamp;
   PlanOutput plan = explorer_.step(current_.scan, current_.pose, t);
+  point_buffers_.give(0, current_.scan.points);  // the explorer has taken what it keeps
   last_pose_ = current_.pose;
   last_stamp_ = t;
   const bool toggled = home_.poll();
@@ -170,6 +175,10 @@ void SerialPipeline::publish(const PlanOutput& plan, const ScanMessage& scan) {
 PipelineStats SerialPipeline::stats() const {
   PipelineStats s;
   s.kind = "serial";
+  s.point_buffers = point_buffers_.buffers();
+  s.point_buffer_points = point_buffers_.reservedPoints();
+  s.point_buffer_takes = point_buffers_.takes();
+  s.point_buffer_misses = point_buffers_.misses();
   s.scans_in = scans_.pushed();
   s.scans_planned = scans_planned_.load(std::memory_order_acquire);
   s.shed = shed_.load(std::memory_order_relaxed);

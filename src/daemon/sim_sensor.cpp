@@ -49,6 +49,8 @@ SimSensor::SimSensor(GeneratedWorld world, const TopexConfig& core, const StageS
       lidar_(core.lidar),
       vehicle_(start_, resume_at ? resume_at->yaw : world_.start_yaw, core.vehicle) {
   for (int k = 0; k < 3; ++k) position_[k].store(start_[k]);
+  // A scan holds at most one point per beam.
+  pipeline_.reservePointBuffers(static_cast<std::size_t>(lidar_.beamCount()));
 }
 
 SimSensor::~SimSensor() { stop(); }
@@ -114,6 +116,10 @@ void SimSensor::tick(rt::TimePoint now) {
   }
   if (step_ % steps_per_scan_ == 0) {
     ScanMessage message;
+    if (!pipeline_.takePointBuffer(message.scan.points)) {
+      // None back yet (a ring edge discarded a scan and its buffer): one allocation, counted.
+      message.scan.points.reserve(static_cast<std::size_t>(lidar_.beamCount()));
+    }
     const double t = std::chrono::duration<double>(now - t0_).count();
     lidar_.scanInto(world_.world, vehicle_.position(), vehicle_.yaw(), t, message.scan, &truth_);
     message.pose = Pose{vehicle_.position(), vehicle_.yaw()};

@@ -2,6 +2,7 @@
 
 #include "topex/planning/planning_due.hpp"
 
+#include <bit>
 #include <cassert>
 #include <chrono>
 #include <utility>
@@ -31,6 +32,13 @@ constexpr std::size_t kPeriodRing = 4;
 constexpr std::size_t kDerScanRing = 8;
 constexpr std::size_t kEditRing = 256;
 
+// Every scan in flight at once holds a point buffer: the sensor's, the scans edge's, ingest's,
+// the DER edge's and the DER stage's; one more so that the sensor finds one while the DER
+// stage's is on its way back.
+std::size_t pointBuffers(const DaemonConfig& config) {
+  return std::bit_ceil(config.scans.capacity) + kDerScanRing + 4;
+}
+
 }  // namespace
 
 StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfig& config,
@@ -56,11 +64,14 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       poses_(2, rt::OverflowPolicy::KeepLatest),
       edits_(kEditRing, rt::OverflowPolicy::Reject),
       plans_(config),
+      point_buffers_(pointBuffers(config), 2),
       map_(explorer.map),
+      map_snapshots_(explorer.map),
       sampler_(explorer.coverage, explorer.coverage_spacing, config.degrade_rays),
       ders_(explorer.frontier, explorer.der),
       graph_(explorer.graph, explorer.track_spacing),
       planner_(explorer) {
+  map_snapshots_.attach(map_);
 }
 
 StagedPipeline::~StagedPipeline() { stop(); }
@@ -109,6 +120,7 @@ bool StagedPipeline::ingestStep() {
   // taken.
   if (shed_age_ > rt::Duration::zero() && start - scan_.stamp > shed_age_ && !scans_.empty()) {
     shed_.fetch_add(1, std::memory_order_relaxed);
+    point_buffers_.give(1, scan_.scan.points);
     return true;
   }
   const Pose pose = scan_.pose;
@@ -129,8 +141,8 @@ bool StagedPipeline::ingestStep() {
   map_.insertScan(scan_.scan.points, scan_.scan.origin);
   last_pose_ = pose;
   last_stamp_ = t;
-  // Degradation answers the scans' own cost; the period's snapshot copy below is paid once per
-  // period whatever the scans hold, and thinning a scan would not make it cheaper.
+  // Degradation answers the scans' own cost; the period's snapshot below is paid once per period
+  // whatever the scans hold, and thinning a scan would not make it cheaper.
   ingest_degraded_ = clock_.now() - start > fromMs(config_.ingest.budget_ms);
   if (next_period_.track_size < PeriodMessage::kMaxTrack) {
     next_period_.track[static_cast<std::size_t>(next_period_.track_size++)] = pose.position;
@@ -145,7 +157,7 @@ bool StagedPipeline::ingestStep() {
 
   if (planningDue(t, last_period_time_, params_.planning_period)) {
     last_period_time_ = t;
-    next_period_.map = std::make_shared<const OccupancyMap>(map_.copy());
+    next_period_.map = map_snapshots_.publish(map_);
     snapshots_.fetch_add(1, std::memory_order_relaxed);
     next_period_.pose = pose;
     next_period_.stamp = stamp;
@@ -165,6 +177,7 @@ bool StagedPipeline::ingestStep() {
     periods_.push(std::move(next_period_));
     polyhedron_bell_.ring();
     next_period_ = PeriodMessage{};
+    map_snapshots_.catchUp(map_);  // after the period is on its way
   }
   monitor_.record(ingest_id_, start, clock_.now(), stamp);
   scans_planned_.fetch_add(1, std::memory_order_relaxed);
@@ -195,6 +208,7 @@ bool StagedPipeline::derStep() {
       degraded_.fetch_add(1, std::memory_order_relaxed);
     }
     ders_.addScan(der_scan_.scan);
+    point_buffers_.give(0, der_scan_.scan.points);  // the scan's trip ends here
     der_degraded_ = monitor_.record(der_id_, start, clock_.now(), der_scan_.stamp);
     worked = true;
   }
@@ -333,6 +347,7 @@ void StagedPipeline::completeCheckpoint(std::shared_ptr<ExplorerState> checkpoin
 
 void StagedPipeline::restore(const ExplorerState& state) {
   map_ = state.map->copy();
+  map_snapshots_.attach(map_);  // the buffers copy the restored map whole when next taken
   sampler_.restore(state.last_sample);
   ders_.restore(*state.coverage, *state.ders);
   coverage_replica_ = *state.coverage;
@@ -398,6 +413,10 @@ void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64
 PipelineStats StagedPipeline::stats() const {
   PipelineStats s;
   s.kind = "staged";
+  s.point_buffers = point_buffers_.buffers();
+  s.point_buffer_points = point_buffers_.reservedPoints();
+  s.point_buffer_takes = point_buffers_.takes();
+  s.point_buffer_misses = point_buffers_.misses();
   s.scans_in = scans_.pushed();
   s.scans_planned = scans_planned_.load(std::memory_order_relaxed);
   s.shed = shed_.load(std::memory_order_relaxed);

@@ -1,5 +1,7 @@
 #include "topex/mapping/occupancy_map.hpp"
 
+#include "topex/mapping/cell_change_log.hpp"
+
 #include <cassert>
 #include <fstream>
 
@@ -65,13 +67,24 @@ octomap::point3d toPoint(const Eigen::Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
 }
 
+// What applyUpdates reports besides the tree: the cells it changed and the nodes it made.
+struct UpdateTrack {
+  CellChangeLog* log;     // nullptr: not recording
+  std::uint64_t created;  // nodes created or expanded into (OctoMap allocates each)
+};
+
 // Applies the sorted (Morton order) updates in [first, last) below `node` in one descent, then
 // refreshes inner occupancy (max of children) and prunes on the way back up — the inner-node
 // work OctoMap's lazy_eval skips, done only for the touched subtrees instead of the whole tree.
 void applyUpdates(octomap::OcTree& tree, octomap::OcTreeNode* node, bool created, int depth,
-                  const std::uint64_t* first, const std::uint64_t* last, float hit, float miss) {
+                  const std::uint64_t* first, const std::uint64_t* last, float hit, float miss,
+                  UpdateTrack& track) {
   if (depth == kTreeDepth) {
+    const float before = node->getLogOdds();
     tree.updateNodeLogOdds(node, (*first & kHitFlag) ? hit : miss);
+    if (track.log != nullptr && (created || node->getLogOdds() != before)) {
+      track.log->add(*first & kMortonMask);
+    }
     return;
   }
   if (!created && !tree.nodeHasChildren(node)) {  // pruned leaf
@@ -86,6 +99,7 @@ void applyUpdates(octomap::OcTree& tree, octomap::OcTreeNode* node, bool created
       return;
     }
     tree.expandNode(node);
+    track.created += 8;
   }
   const int shift = 3 * (kTreeDepth - 1 - depth);
   const std::uint64_t* it = first;
@@ -97,12 +111,52 @@ void applyUpdates(octomap::OcTree& tree, octomap::OcTreeNode* node, bool created
     if (!tree.nodeChildExists(node, child)) {
       tree.createNodeChild(node, child);
       child_created = true;
+      ++track.created;
     }
     applyUpdates(tree, tree.getNodeChild(node, child), child_created, depth + 1, it, end, hit,
-                 miss);
+                 miss, track);
     it = end;
   }
   if (!tree.pruneNode(node)) node->updateOccupancyChildren();
+}
+
+// The same descent as applyUpdates, setting each cell of the sorted codes [first, last) to its
+// value in `values` instead of updating it: the cells end as they are in the map the values
+// came from, and the pruning on the way up ends the nodes as they are there too.
+void setCells(octomap::OcTree& tree, octomap::OcTreeNode* node, bool created, int depth,
+              const std::uint64_t* first, const std::uint64_t* last, const float* values,
+              std::uint64_t& nodes) {
+  if (depth == kTreeDepth) {
+    node->setLogOdds(*values);
+    return;
+  }
+  if (!created && !tree.nodeHasChildren(node)) {  // pruned leaf
+    const float v = node->getLogOdds();
+    if (std::all_of(values, values + (last - first), [v](float x) { return x == v; })) return;
+    tree.expandNode(node);
+    nodes += 8;
+  }
+  const int shift = 3 * (kTreeDepth - 1 - depth);
+  const std::uint64_t* it = first;
+  while (it != last) {
+    const unsigned child = static_cast<unsigned>((*it >> shift) & 7);
+    const std::uint64_t* end = it;
+    while (end != last && ((*end >> shift) & 7) == child) ++end;
+    bool child_created = false;
+    if (!tree.nodeChildExists(node, child)) {
+      tree.createNodeChild(node, child);
+      child_created = true;
+      ++nodes;
+    }
+    setCells(tree, tree.getNodeChild(node, child), child_created, depth + 1, it, end,
+             values + (it - first), nodes);
+    it = end;
+  }
+  if (!tree.pruneNode(node)) node->updateOccupancyChildren();
+}
+
+std::uint64_t toMorton(const octomap::OcTreeKey& k) {
+  return spread3(k[0]) | (spread3(k[1]) << 1) | (spread3(k[2]) << 2);
 }
 
 // OctoMap's computeRayKeys with the same arithmetic (so both free the same cells), calling
@@ -452,9 +506,34 @@ void OccupancyMap::insertScan(std::span<const Eigen::Vector3d> points,
     // The root is protected in OctoMap; a zero update creates it along the first key's path.
     tree.updateNode(fromMorton(sc.updates.front() & kMortonMask), 0.0f, true);
   }
+  UpdateTrack track{changes_, 0};
   applyUpdates(tree, tree.getRoot(), false, 0, sc.updates.data(),
                sc.updates.data() + sc.updates.size(), tree.getProbHitLog(),
-               tree.getProbMissLog());
+               tree.getProbMissLog(), track);
+  nodes_created_ += track.created;
+}
+
+std::uint64_t OccupancyMap::copyCells(const OccupancyMap& from,
+                                      std::span<const std::uint64_t> sorted_codes,
+                                      std::span<float> values) {
+  assert(values.size() >= sorted_codes.size());
+  if (sorted_codes.empty()) return 0;
+  const octomap::OcTree& src = *from.tree_;
+  for (std::size_t i = 0; i < sorted_codes.size(); ++i) {
+    const octomap::OcTreeNode* n = src.search(fromMorton(sorted_codes[i]));
+    assert(n != nullptr && "copyCells: a code that is no cell of the source");
+    values[i] = n != nullptr ? n->getLogOdds() : 0.0f;
+  }
+  octomap::OcTree& tree = *tree_;
+  std::uint64_t nodes = 0;
+  if (tree.getRoot() == nullptr) {
+    // As in insertScan: the protected root comes with the first key's path.
+    tree.updateNode(fromMorton(sorted_codes.front()), 0.0f, true);
+    nodes += kTreeDepth + 1;
+  }
+  setCells(tree, tree.getRoot(), false, 0, sorted_codes.data(),
+           sorted_codes.data() + sorted_codes.size(), values.data(), nodes);
+  return nodes;
 }
 
 void OccupancyMap::markFree(const Eigen::Vector3d& center, double radius) {
@@ -471,6 +550,8 @@ void OccupancyMap::markFree(const Eigen::Vector3d& center, double radius) {
         if (!tree.coordToKeyChecked(q.x(), q.y(), q.z(), key) || tree.search(key) != nullptr) continue;
         // Not lazy: parents must keep holding their children's maximum (isSphereClear uses it).
         tree.updateNode(key, false, false);
+        ++nodes_created_;  // at least the leaf; its parents when the space was new too
+        if (changes_ != nullptr) changes_->add(toMorton(key));
       }
     }
   }

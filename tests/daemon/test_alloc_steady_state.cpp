@@ -68,7 +68,7 @@ struct ThreadFigure {
 // The whole in-process daemon minus its main loop: simulator (held), pipeline, FC link.
 class HeldDaemon {
  public:
-  explicit HeldDaemon(const std::string& pipeline)
+  explicit HeldDaemon(const std::string& pipeline, bool hold = true)
       : autopilot_("127.0.0.1:0"),
         monitor_(clock_, monitorConfig(pipeline == "staged")) {
     config_.pipeline = pipeline;
@@ -84,7 +84,7 @@ class HeldDaemon {
                                            std::make_shared<spdlog::logger>("alloc-test"));
     sim_ = std::make_unique<SimSensor>(generateCave(core_.cave), core_, config_.sensor_stage,
                                        clock_, monitor_, *pipeline_, t0);
-    sim_->setHold(true);
+    sim_->setHold(hold);
   }
   ~HeldDaemon() { stop(); }
 
@@ -108,6 +108,11 @@ class HeldDaemon {
     std::this_thread::sleep_for(std::chrono::duration<double>(window_s));
     const std::vector<ac::ThreadCounts> after = ac::threads();
     scans_in_window_ = pipeline_->stats().scans_planned - scans_before_;
+    const SimStats sim = sim_->stats();
+    std::printf("simulator: %llu scans (%llu refused), %llu resyncs\n",
+                static_cast<unsigned long long>(sim.scans),
+                static_cast<unsigned long long>(sim.scans_refused),
+                static_cast<unsigned long long>(sim.lag_resyncs));
     std::vector<ThreadFigure> out;
     for (const std::string& name : names) {
       ThreadFigure f;
@@ -120,6 +125,7 @@ class HeldDaemon {
 
   std::uint64_t scansInWindow() const { return scans_in_window_; }
   const SimSensor& sim() const { return *sim_; }
+  const StagedPipeline* staged() const { return dynamic_cast<const StagedPipeline*>(pipeline_.get()); }
   const Pipeline& pipeline() const { return *pipeline_; }
 
  private:
@@ -211,7 +217,10 @@ TEST(AllocSteadyState, StagedPipelineStageThreadsAllocateNothing) {
   d.stop();
   ASSERT_GT(d.scansInWindow(), static_cast<std::uint64_t>(5 * window)) << "scans flowed";
   EXPECT_LT(d.sim().stats().distance_m, 0.5) << "held: the map must stop growing";
-  expectAllocationFree(figures, {"topex-fc"});
+  expectAllocationFree(figures, {"topex-sim", "topex-fc"});
+  const PipelineStats s = d.pipeline().stats();
+  EXPECT_EQ(s.point_buffer_misses, 0u) << "every scan's points in a recycled buffer";
+  EXPECT_GT(s.point_buffer_takes, 0u);
 }
 
 TEST(AllocSteadyState, SerialPipelineStageThreadsAllocateNothing) {
@@ -224,7 +233,40 @@ TEST(AllocSteadyState, SerialPipelineStageThreadsAllocateNothing) {
   print("serial", figures, d.scansInWindow(), window);
   d.stop();
   ASSERT_GT(d.scansInWindow(), static_cast<std::uint64_t>(5 * window)) << "scans flowed";
-  expectAllocationFree(figures, {"topex-fc"});
+  expectAllocationFree(figures, {"topex-sim", "topex-fc"});
+  EXPECT_EQ(d.pipeline().stats().point_buffer_misses, 0u);
+}
+
+// Not a check: the figures of a growing flight (the vehicle explores the cave) for
+// bench/RESULTS.md. Run with --gtest_also_run_disabled_tests.
+TEST(AllocSteadyState, DISABLED_GrowingFlightFigures) {
+  const double settle = envSeconds("TOPEX_ALLOC_SETTLE_S", 20.0);
+  const double window = envSeconds("TOPEX_ALLOC_WINDOW_S", 20.0);
+  for (const std::string kind : {"staged", "serial"}) {
+    HeldDaemon d(kind, false);
+    d.start();
+    const std::vector<ThreadFigure> figures =
+        d.measure(kind == "staged" ? kStagedThreads
+                                   : std::vector<std::string>{"topex-sim", "topex-fc", "topex-plan"},
+                  settle, window);
+    print(kind + " (flying)", figures, d.scansInWindow(), window);
+    if (const StagedPipeline* p = d.staged()) {
+      const MapSnapshotStats s = p->mapSnapshotStats();
+      std::printf("  snapshots since start: %llu published, %llu cells copied, %llu nodes created, "
+                  "%llu copies with no buffer free, %llu full resyncs, %llu log overflows, "
+                  "%llu catch-ups\n",
+                  static_cast<unsigned long long>(s.published),
+                  static_cast<unsigned long long>(s.cells_copied),
+                  static_cast<unsigned long long>(s.nodes_created),
+                  static_cast<unsigned long long>(s.copies_no_buffer),
+                  static_cast<unsigned long long>(s.full_resyncs),
+                  static_cast<unsigned long long>(s.log_overflows),
+                  static_cast<unsigned long long>(s.catch_ups));
+    }
+    d.stop();
+    std::printf("  flown %.1f m, point buffer misses %llu\n", d.sim().stats().distance_m,
+                static_cast<unsigned long long>(d.pipeline().stats().point_buffer_misses));
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // daemon and the latency benchmark can run either.
 
 #include "topex/daemon/messages.hpp"
+#include "topex/daemon/point_buffers.hpp"
 #include "topex_rt/stage_thread.hpp"
 
 #include <cstdint>
@@ -45,6 +46,12 @@ struct PipelineStats {
   int coverage_nodes = 0;
   int frontier_nodes = 0;
   double known_volume_m3 = -1.0;  // the map's known free volume; -1 until stop()
+  // Scan point buffers (point_buffers.hpp): how many, the points each holds, how often the
+  // sensor found one waiting and how often none (it then allocated).
+  std::size_t point_buffers = 0;
+  std::size_t point_buffer_points = 0;
+  std::uint64_t point_buffer_takes = 0;
+  std::uint64_t point_buffer_misses = 0;
 };
 
 class Pipeline {
@@ -57,6 +64,15 @@ class Pipeline {
   virtual void stop() = 0;
   // From the sensor thread only. Never blocks; false when the edge refused it (counted).
   virtual bool pushScan(ScanMessage&& message) = 0;
+  // From the sensor's constructor, before start(): the most points a scan of it holds, so that
+  // the recycled point buffers are reserved to that now rather than grown on the stage threads.
+  virtual void reservePointBuffers(std::size_t points) { (void)points; }
+  // From the sensor thread: a recycled empty point buffer into `out` (which holds no storage),
+  // or false when none is back yet (the sensor then allocates; counted).
+  virtual bool takePointBuffer(PointBuffer& out) {
+    (void)out;
+    return false;
+  }
   // From one thread (the daemon's main loop): fly home to `home` over the topological graph
   // instead of exploring, or (nullopt) explore again. Never blocks.
   virtual void requestHome(const std::optional<Eigen::Vector3d>& home) = 0;

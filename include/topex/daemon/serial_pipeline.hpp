@@ -35,6 +35,8 @@ class SerialPipeline final : public Pipeline, public CheckpointedPipeline {
   void start() override;
   void stop() override;
   bool pushScan(ScanMessage&& message) override;
+  void reservePointBuffers(std::size_t points) override { point_buffers_.reserve(points); }
+  bool takePointBuffer(PointBuffer& out) override { return point_buffers_.take(out); }
   bool latestPlan(PlanReader reader, PlanMessage& out) override;
   void requestHome(const std::optional<Eigen::Vector3d>& home) override { home_.request(home); }
   PipelineStats stats() const override;
@@ -61,6 +63,7 @@ class SerialPipeline final : public Pipeline, public CheckpointedPipeline {
   Explorer explorer_;
   rt::PolicyRing<ScanMessage> scans_;
   PlanEdges plans_;
+  PointBufferPool point_buffers_;  // scan points back to the sensor from the planning thread
   HomeRoute home_;  // planning thread, but for request()
   rt::Doorbell bell_;
 

@@ -1,8 +1,9 @@
 #pragma once
 // The pipeline of DESIGN.md: a thread per stage of the method (ingest → polyhedron → DER →
 // graph → planning), joined by bounded lock-free rings. The ingest stage is the occupancy map's
-// only writer; once per planning period it publishes an immutable copy, which travels with the
-// period's messages down the chain, so no reader ever holds up the writer.
+// only writer; once per planning period it publishes an immutable snapshot (one of a few map
+// buffers brought up to date with the cells changed since, map_snapshots.hpp), which travels
+// with the period's messages down the chain, so no reader ever holds up the writer.
 
 #include "topex/daemon/checkpoint.hpp"
 #include "topex/daemon/daemon_config.hpp"
@@ -10,6 +11,7 @@
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/plan_edges.hpp"
 #include "topex/daemon/home_route.hpp"
+#include "topex/mapping/map_snapshots.hpp"
 #include "topex/planning/coverage_sampler.hpp"
 #include "topex/planning/der_tracker.hpp"
 #include "topex/planning/explorer_params.hpp"
@@ -80,6 +82,8 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   void start() override;
   void stop() override;
   bool pushScan(ScanMessage&& message) override;
+  void reservePointBuffers(std::size_t points) override { point_buffers_.reserve(points); }
+  bool takePointBuffer(PointBuffer& out) override { return point_buffers_.take(out); }
   bool latestPlan(PlanReader reader, PlanMessage& out) override;
   void requestHome(const std::optional<Eigen::Vector3d>& home) override { home_.request(home); }
   PipelineStats stats() const override;
@@ -96,6 +100,8 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   const DerTracker& ders() const { return ders_; }
   // Map snapshots the ingest stage published.
   std::uint64_t snapshots() const { return snapshots_.load(); }
+  // How they were made: cells copied, nodes created, deep copies (any thread).
+  MapSnapshotStats mapSnapshotStats() const { return map_snapshots_.stats(); }
 
  private:
   bool ingestStep();
@@ -125,6 +131,9 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   rt::PolicyRing<PoseMessage> poses_;        // ingest → planning
   rt::PolicyRing<GraphEdit> edits_;          // planning → graph (the planner's edits)
   PlanEdges plans_;
+  // Scan points back to the sensor: lane 0 from the DER stage, where a scan's trip ends; lane
+  // 1 from ingest, for the scans it sheds.
+  PointBufferPool point_buffers_;
   HomeRoute home_;  // planning thread, but for request()
   bool home_changed_ = false;  // planning thread: the way home changed since the last plan
   rt::Doorbell ingest_bell_, polyhedron_bell_, der_bell_, graph_bell_, planning_bell_;
@@ -132,6 +141,7 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
 
   // Ingest stage only.
   OccupancyMap map_;
+  MapSnapshots map_snapshots_;  // after map_: detaches from it first
   ScanMessage scan_;
   PeriodMessage next_period_;
   double last_period_time_ = -1e9;

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <iosfwd>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -17,6 +18,8 @@ class OcTree;
 }
 
 namespace topex {
+
+class CellChangeLog;
 
 enum class CellState { Unknown, Free, Occupied };
 
@@ -43,6 +46,21 @@ class OccupancyMap {
   // A deep copy of the cells (not of the insertion scratch): the daemon publishes these as
   // immutable snapshots for the stages that read the map while the ingest stage writes it.
   OccupancyMap copy() const;
+
+  // From now on insertScan and markFree append the Morton code of every leaf cell whose value
+  // they change (or create) to `log`; nullptr stops it. A copy() starts without; a move takes
+  // the source's along. The caller keeps `log` alive while attached.
+  void recordChanges(CellChangeLog* log) noexcept { changes_ = log; }
+  // Makes the cells of `sorted_codes` (ascending Morton codes of leaf keys, each once) hold
+  // `from`'s values, pruning and refreshing inner nodes as insertScan does, so that a map that
+  // held `from`'s cells before `from` changed exactly those cells holds them all again, node
+  // for node. Every code must be a cell of `from`. `values` is scratch of at least as many
+  // entries. Returns the octree nodes it had to create or expand (OctoMap allocates those).
+  std::uint64_t copyCells(const OccupancyMap& from, std::span<const std::uint64_t> sorted_codes,
+                          std::span<float> values);
+  // Octree nodes insertScan and markFree created or expanded since construction (each is an
+  // allocation inside OctoMap); none when the map no longer grows.
+  std::uint64_t nodesCreated() const noexcept { return nodes_created_; }
 
   // Integrates one scan of world-frame hit points seen from `origin`: cells along each ray are
   // free, end cells occupied; rays longer than params.detection_range are cut there and leave
@@ -92,6 +110,8 @@ class OccupancyMap {
   MapParams params_;
   std::unique_ptr<octomap::OcTree> tree_;
   std::unique_ptr<ScanScratch> scratch_;
+  CellChangeLog* changes_ = nullptr;
+  std::uint64_t nodes_created_ = 0;
 };
 
 }  // namespace topex
