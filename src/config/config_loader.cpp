@@ -115,6 +115,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("coverage_spacing", e.coverage_spacing, 0.1, 100.0);
     s.real("goal_reached_distance", e.goal_reached_distance, 0.1, 100.0);
     s.real("goal_continuation_radius", e.goal_continuation_radius, 0.0, 100.0);
+    s.real("detour_radius", e.detour_radius, 0.0, 100.0);
     s.integer("max_goal_failures", e.max_goal_failures, 1, 1000);
     s.real("start_free_radius", e.start_free_radius, 0.0, 10.0);
     s.real("path_check_radius", e.path_check_radius, 0.0, 5.0);

@@ -10,6 +10,10 @@
 
 namespace topex {
 
+namespace {
+constexpr double kSkipNearRobot = 0.8;  // m
+}  // namespace
+
 GoalPlanner::GoalPlanner(const ExplorerParams& params) : params_(params) {}
 
 GoalPlanner::State GoalPlanner::state() const {
@@ -39,6 +43,8 @@ void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphA
       ok = chooseGoal(p);
     }
     if (!ok) clearGoal();
+  } else if (mode_.starts_with("global")) {
+    pickUpOnTheWay(p);
   }
   map_ = nullptr;
   access_ = nullptr;
@@ -105,9 +111,8 @@ bool GoalPlanner::goalStillValid(const Eigen::Vector3d& p) const {
 
 bool GoalPlanner::segmentClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                             const Eigen::Vector3d& p) const {
-  // Samples closer to the robot than this are where it already is: a robot that drifted near a
-  // wall must still be able to fly away from it.
-  constexpr double kSkipNearRobot = 0.8;
+  // Samples closer to the robot than kSkipNearRobot are where it already is: a robot that
+  // drifted near a wall must still be able to fly away from it.
   const double length = (b - a).norm();
   const int samples = std::max(1, static_cast<int>(std::ceil(length / map_->resolution())));
   for (int i = 0; i <= samples; ++i) {
@@ -140,6 +145,10 @@ bool GoalPlanner::polylineClear(const std::vector<Eigen::Vector3d>& path,
                              const Eigen::Vector3d& p) const {
   for (size_t i = 1; i < path.size(); ++i) {
     if (!segmentClear(path[i - 1], path[i], p)) return false;
+    // A hop from where the robot hovers to its path's first point is where it already is: its
+    // slope is the hover's jitter, and calling it a climb into the unknown held a robot beside
+    // an unseen rock in place, re-planning every period (cave seed 3).
+    if (i == 1 && (path[1] - path[0]).norm() < kSkipNearRobot) continue;
     // Climbs and descents need known space round the body (see CylinderAstarParams).
     if (steepThroughUnknown(*map_, path[i - 1], path[i], params_.path.unknown_max_slope_deg,
                             params_.path.body_radius, p, params_.path.body_range)) {
@@ -192,6 +201,7 @@ bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p) {
   const Eigen::Vector3d old_goal = had_goal ? path_.back() : p;
   goal_node_ = -1;
   goal_der_ = -1;
+  detour_failed_.clear();
   if (access_->currentNode() < 0) return false;
   // The goal's region was covered before the robot got there, and the frontier moved on: keep
   // the intent and follow it (a dead-end's end wall, the far part of a hall), instead of letting
@@ -221,6 +231,38 @@ bool GoalPlanner::continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d
   path_ = std::move(path.waypoints);
   mode_ = "local";
   return true;
+}
+
+bool GoalPlanner::pickUpOnTheWay(const Eigen::Vector3d& p) {
+  // Eq. (2) sends the robot to the best region anywhere; flying past a smaller one close to its
+  // route means coming all the way back for it later, the back-and-forth the method is meant to
+  // avoid. A region in reach and nearer than the goal is explored on the way.
+  if (params_.detour_radius <= 0.0) return false;
+  const double to_goal = (path_.back() - p).norm();
+  std::vector<std::pair<double, int>> near;
+  for (int id : graph().nodesOfKind(NodeKind::Frontier)) {
+    if (id == goal_node_ || detour_failed_.contains(id)) continue;
+    const double d = (viewpointOf(id) - p).norm();
+    if (d <= params_.detour_radius && d < to_goal) near.emplace_back(d, id);
+  }
+  std::sort(near.begin(), near.end());
+  // Every candidate in turn, nearest first: a restored planner, its memo of failures empty, then
+  // fails the same ones again and takes the same detour.
+  for (const auto& [d, id] : near) {
+    Path path = cylinderAstar(*map_, p, viewpointOf(id), params_.path);
+    if (!flyable(path, p)) {
+      // Not reachable from here is no reason to give the region up: it may be the far side of
+      // a wall the route runs along. Tried again on the next route.
+      detour_failed_.insert(id);
+      continue;
+    }
+    goal_node_ = id;
+    goal_der_ = graph().node(id)->der_id;
+    path_ = std::move(path.waypoints);
+    mode_ = "local";
+    return true;
+  }
+  return false;
 }
 
 bool GoalPlanner::planLocal(const Eigen::Vector3d& p) {

@@ -29,6 +29,9 @@ struct ExplorerParams {
   double coverage_spacing = 2.0;     // m, a new coverage polyhedron once the robot moved this far
   double goal_reached_distance = 1.5;  // m, a goal this close counts as reached
   double goal_continuation_radius = 6.0;  // m, a covered goal's successor within this is followed
+  // m, on the way to a global goal a region whose viewpoint is this close (and nearer than the
+  // goal) is explored first; 0 turns it off (the paper's Eq. (2) alone)
+  double detour_radius = 12.0;
   int max_goal_failures = 5;         // planning failures before a region is given up
   // m, clearance the remaining path must keep as the map grows. Smaller than the planning
   // clearance: the check is there to catch what was seen since (a wall across the path), and

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,7 @@ class GoalPlanner {
   bool chooseGoal(const Eigen::Vector3d& p);
   bool continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d& old_goal);
   bool planLocal(const Eigen::Vector3d& p);
+  bool pickUpOnTheWay(const Eigen::Vector3d& p);
   bool planGlobal(const Eigen::Vector3d& p);
   bool routeTo(const Eigen::Vector3d& p, int frontier_node);
   bool replanToGoal(const Eigen::Vector3d& p);
@@ -86,6 +88,9 @@ class GoalPlanner {
   std::string mode_;
   std::vector<Eigen::Vector3d> path_;
   std::map<int, int> failures_;  // DER → times no path to it was found
+  // Frontier nodes found out of reach as detours on the current route. Not part of State: a
+  // failed try changes nothing else, so a restored planner that tries again plans the same.
+  std::set<int> detour_failed_;
 };
 
 }  // namespace topex
