@@ -18,6 +18,8 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <tuple>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -58,9 +60,53 @@ void addBenchCommand(CLI::App& app, BenchOptions& o) {
   explore->add_flag("--quick", o.quick,
                     "Reduced matrix for a fast check: cave and tunnel, seeds 1-2, 300 s");
   explore->add_flag("--no-plots", o.no_plots, "Do not draw the plots");
+
+  CLI::App* report = bench->add_subcommand(
+      "report", "Merge results.csv files of earlier runs into one results.csv and report.md");
+  report->add_option("csv", o.report_csvs, "results.csv files; a later file's row replaces an "
+                                            "earlier one of the same world, planner and seed")
+      ->required()
+      ->check(CLI::ExistingFile);
+  report->add_option("--out", o.out, "Output folder")->required();
+  report->callback([&o] { o.report = true; });
 }
 
+namespace {
+
+int runBenchReport(const BenchOptions& o) {
+  std::map<std::tuple<std::string, std::string, uint64_t>, RunRow> merged;
+  for (const std::string& path : o.report_csvs) {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    try {
+      for (RunRow& r : parseResultsCsv(text)) {
+        merged[{r.world, r.planner, r.seed}] = std::move(r);
+      }
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "topex bench report: {}: {}\n", path, e.what());
+      return 2;
+    }
+  }
+  std::vector<RunRow> rows;
+  for (auto& [key, row] : merged) rows.push_back(std::move(row));
+  const double max_speed = defaultConfig().vehicle.max_speed;
+  try {
+    std::filesystem::create_directories(o.out);
+    std::ofstream(o.out + "/results.csv") << resultsCsv(rows);
+    std::ofstream(o.out + "/report.md") << benchReport(rows, max_speed);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "topex bench report: {}: {}\n", o.out, e.what());
+    return 2;
+  }
+  fmt::print("{}\nresults: {}/results.csv, {}/report.md ({} runs)\n", benchReport(rows, max_speed),
+             o.out, o.out, rows.size());
+  return 0;
+}
+
+}  // namespace
+
 int runBench(const BenchOptions& o) {
+  if (o.report) return runBenchReport(o);
   TopexConfig config;
   try {
     config = o.config.empty() ? defaultConfig() : loadConfig(o.config);

@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace topex {
 
@@ -20,6 +21,9 @@ struct BenchOptions {
   double plateau = 180.0;  // s, the shared stopping rule (0: off)
   bool quick = false;
   bool no_plots = false;
+  // `topex bench report`: results.csv files to merge into one report
+  bool report = false;
+  std::vector<std::string> report_csvs;
 };
 
 void addBenchCommand(CLI::App& app, BenchOptions& options);

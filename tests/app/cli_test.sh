@@ -90,6 +90,24 @@ if "$topex" bench explore --worlds cave --planners topo --seeds 1-2 --time-limit
     [ -s "$work/bench/$f" ] || { echo "FAIL: benchmark folder lacks $f"; fail=1; }
   done
   grep -q "| topo | 2 |" "$work/bench/report.md" || { echo "FAIL: report lacks the topo row"; fail=1; }
+  # Merged with a later file: its row replaces seed 2's, and a new planner's row is added.
+  { head -1 "$work/bench/results.csv"
+    echo "cave,topo,2,20,100,110,4000,0.5,7.5,,,15,0.7,0.75,0,false,time limit,1,2,3"
+    echo "cave,frontier,1,20,90,95,4000,0.4,4.5,,,14,0.7,0.75,0,false,time limit,1,2,3"
+  } >"$work/later.csv"
+  if "$topex" bench report "$work/bench/results.csv" "$work/later.csv" --out "$work/merged" \
+       >"$work/merged.log" 2>&1; then
+    rows=$(wc -l <"$work/merged/results.csv")
+    [ "$rows" -eq 4 ] || { echo "FAIL: merged results.csv has $rows lines, expected 4"; fail=1; }
+    grep -q "^cave,topo,2,20,100," "$work/merged/results.csv" ||
+      { echo "FAIL: the later row did not replace seed 2"; cat "$work/merged/results.csv"; fail=1; }
+    grep -q "| frontier | 1 | 4.50 |" "$work/merged/report.md" ||
+      { echo "FAIL: merged report lacks the frontier row"; cat "$work/merged/report.md"; fail=1; }
+  else
+    echo "FAIL: bench report failed:"; cat "$work/merged.log"; fail=1
+  fi
+  expect_exit2 "bench report: malformed file" "bench.log" bench report "$work/later.csv" \
+    "$work/bench.log" --out "$work/merged2"
 else
   echo "FAIL: bench explore failed:"; cat "$work/bench.log"; fail=1
 fi
