@@ -219,7 +219,7 @@ TEST(MapSnapshots, StressReadersHoldSnapshotsWhileTheWriterGoesOn) {
     std::string bytes;
   };
   constexpr int kReaders = 2;
-  constexpr int kPublishes = 60;
+  constexpr int kPublishes = 80;
   OccupancyMap live;
   MapSnapshots snapshots(live.params());
   snapshots.attach(live);
@@ -243,7 +243,8 @@ TEST(MapSnapshots, StressReadersHoldSnapshotsWhileTheWriterGoesOn) {
         if (cells(*p.map) != p.bytes) mismatches.fetch_add(1);
         volatile double v = p.map->freeVolume();
         (void)v;
-        std::this_thread::sleep_for(std::chrono::microseconds(rng() % 3000));
+        // Held past the next publishes (the second reader longest, as a checkpoint would).
+        std::this_thread::sleep_for(std::chrono::microseconds(rng() % (8000 * (r + 1))));
         if (cells(*p.map) != p.bytes) mismatches.fetch_add(1);
         checked.fetch_add(1);
         p = Published{};
