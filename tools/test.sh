@@ -33,7 +33,7 @@ jobs="$(nproc)"
 
 tsan_targets=(test_rt test_daemon_staged_pipeline test_daemon_serial_pipeline
   test_daemon_graph_replica test_daemon_fc_link_thread test_daemon_network_sensor
-  test_daemon_pipeline_checkpoint)
+  test_daemon_pipeline_checkpoint test_mapping_snapshots)
 # Everything that parses untrusted bytes or text, and rt/: quick to build, so CI runs it.
 asan_targets=(test_rt test_mavlink_codec test_mavlink_datagram_parser test_mavlink_vectors
   test_mavlink_signing test_sensors_vlp16_packet test_sensors_vlp16_assembler

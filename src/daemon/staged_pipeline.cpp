@@ -417,6 +417,7 @@ PipelineStats StagedPipeline::stats() const {
   s.point_buffer_points = point_buffers_.reservedPoints();
   s.point_buffer_takes = point_buffers_.takes();
   s.point_buffer_misses = point_buffers_.misses();
+  s.map_snapshots = map_snapshots_.stats();
   s.scans_in = scans_.pushed();
   s.scans_planned = scans_planned_.load(std::memory_order_relaxed);
   s.shed = shed_.load(std::memory_order_relaxed);

@@ -57,6 +57,19 @@ nlohmann::json makeStats(const StatsInputs& in) {
   j["skipped_scans"] = in.pipeline.shed;
   j["degraded_total"] = in.pipeline.degraded;
   j["deadline_misses_total"] = totalMisses(in.monitor);
+  // Storage reserved at start-up and how often it was not enough (docs/allocation.md).
+  j["point_buffers"] = {{"buffers", in.pipeline.point_buffers},
+                        {"points_each", in.pipeline.point_buffer_points},
+                        {"takes", in.pipeline.point_buffer_takes},
+                        {"misses", in.pipeline.point_buffer_misses}};
+  if (const std::optional<MapSnapshotStats>& m = in.pipeline.map_snapshots) {
+    j["map_snapshots"] = {{"published", m->published},         {"cells_copied", m->cells_copied},
+                          {"nodes_created", m->nodes_created}, {"copies_no_buffer", m->copies_no_buffer},
+                          {"full_resyncs", m->full_resyncs},   {"log_overflows", m->log_overflows},
+                          {"catch_ups", m->catch_ups}};
+  } else {
+    j["map_snapshots"] = nullptr;
+  }
 
   j["datagrams"] = {{"in", in.fc.datagrams_in},
                     {"out", in.fc.frames_out},

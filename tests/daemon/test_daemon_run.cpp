@@ -199,6 +199,11 @@ TEST(DaemonRun, StreamsToTheAutopilotAndWritesStats) {
   for (const char* k : {"drops_total", "shed_total", "deadline_misses_total"}) {
     EXPECT_TRUE(s.contains(k)) << k;
   }
+  // Scans came in recycled buffers, and the snapshots were buffers brought up to date.
+  EXPECT_GT(s["point_buffers"]["takes"].get<int>(), 0);
+  EXPECT_GT(s["point_buffers"]["buffers"].get<int>(), 0);
+  EXPECT_GT(s["map_snapshots"]["published"].get<int>(), 0);
+  EXPECT_GT(s["map_snapshots"]["cells_copied"].get<int>(), 0);
   ASSERT_GE(seen.noise_sent, 3 * kNoisePerReply);
   EXPECT_GE(s["datagrams"]["in"].get<int>(), seen.noise_sent + 3);
   EXPECT_GE(s["datagrams"]["rejected"].get<int>(), seen.noise_sent)

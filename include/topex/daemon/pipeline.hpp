@@ -5,6 +5,7 @@
 
 #include "topex/daemon/messages.hpp"
 #include "topex/daemon/point_buffers.hpp"
+#include "topex/mapping/map_snapshots.hpp"
 #include "topex_rt/stage_thread.hpp"
 
 #include <cstdint>
@@ -52,6 +53,8 @@ struct PipelineStats {
   std::size_t point_buffer_points = 0;
   std::uint64_t point_buffer_takes = 0;
   std::uint64_t point_buffer_misses = 0;
+  // The staged pipeline's map snapshots (map_snapshots.hpp); absent for the serial one.
+  std::optional<MapSnapshotStats> map_snapshots;
 };
 
 class Pipeline {
