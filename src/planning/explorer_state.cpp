@@ -260,6 +260,8 @@ void writePayload(Writer& w, const ExplorerState& s, const StateMeta& meta) {
     w.i32(der);
     w.i32(n);
   }
+  w.count(p.detour_failed.size());
+  for (int node : p.detour_failed) w.i32(node);
   w.end();
 }
 
@@ -392,6 +394,8 @@ StateFile readPayload(Reader& r, const ExplorerParams& params) {
       const int der = r.i32();
       p.failures[der] = r.i32();
     }
+    const std::size_t detour_failed = r.count(4);
+    for (std::size_t i = 0; i < detour_failed; ++i) p.detour_failed.insert(r.i32());
   }
   r.end();
   if (!r.atEnd()) r.fail("bytes after the last section");

@@ -18,7 +18,7 @@ GoalPlanner::GoalPlanner(const ExplorerParams& params) : params_(params) {}
 
 GoalPlanner::State GoalPlanner::state() const {
   return State{heading_, heading_anchor_, have_anchor_, goal_node_, goal_der_, mode_, path_,
-               failures_};
+               failures_, detour_failed_};
 }
 
 void GoalPlanner::restore(const State& state) {
@@ -30,6 +30,7 @@ void GoalPlanner::restore(const State& state) {
   mode_ = state.mode;
   path_ = state.path;
   failures_ = state.failures;
+  detour_failed_ = state.detour_failed;
 }
 
 void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphAccess& graph) {
@@ -245,24 +246,22 @@ bool GoalPlanner::pickUpOnTheWay(const Eigen::Vector3d& p) {
     const double d = (viewpointOf(id) - p).norm();
     if (d <= params_.detour_radius && d < to_goal) near.emplace_back(d, id);
   }
-  std::sort(near.begin(), near.end());
-  // Every candidate in turn, nearest first: a restored planner, its memo of failures empty, then
-  // fails the same ones again and takes the same detour.
-  for (const auto& [d, id] : near) {
-    Path path = cylinderAstar(*map_, p, viewpointOf(id), params_.path);
-    if (!flyable(path, p)) {
-      // Not reachable from here is no reason to give the region up: it may be the far side of
-      // a wall the route runs along. Tried again on the next route.
-      detour_failed_.insert(id);
-      continue;
-    }
-    goal_node_ = id;
-    goal_der_ = graph().node(id)->der_id;
-    path_ = std::move(path.waypoints);
-    mode_ = "local";
-    return true;
+  if (near.empty()) return false;
+  // One search a period, the nearest first: an A* that fails fills its whole cylinder, and a
+  // period that tried every candidate took over a second.
+  const int id = std::min_element(near.begin(), near.end())->second;
+  Path path = cylinderAstar(*map_, p, viewpointOf(id), params_.path);
+  if (!flyable(path, p)) {
+    // Not reachable from here is no reason to give the region up: it may be the far side of a
+    // wall the route runs along. Tried again on the next route.
+    detour_failed_.insert(id);
+    return false;
   }
-  return false;
+  goal_node_ = id;
+  goal_der_ = graph().node(id)->der_id;
+  path_ = std::move(path.waypoints);
+  mode_ = "local";
+  return true;
 }
 
 bool GoalPlanner::planLocal(const Eigen::Vector3d& p) {

@@ -97,7 +97,9 @@ TEST(ExplorerState, TheMissionLeavesSomethingToKeep) {
 }
 
 TEST(ExplorerState, RoundTripKeepsEveryPart) {
-  const ExplorerState s = stateOf(mission().explorer, mission().pose);
+  ExplorerState s = stateOf(mission().explorer, mission().pose);
+  // Detours found out of reach are rare in 40 s of the T world: two stand in for them.
+  s.planner.detour_failed.insert({3, 17});
   const StateFile f = read(bytesOf(s));
   const ExplorerState& r = f.state;
   EXPECT_EQ(f.meta.saved_unix_ms, 1234567);
@@ -178,6 +180,7 @@ TEST(ExplorerState, RoundTripKeepsEveryPart) {
   EXPECT_EQ(q.mode, p.mode);
   expectSamePath(p.path, q.path, "planner path");
   EXPECT_EQ(q.failures, p.failures);
+  EXPECT_EQ(q.detour_failed, p.detour_failed);
 }
 
 TEST(ExplorerState, ARestoredExplorerPlansAsTheOriginalGoesOn) {
@@ -318,10 +321,10 @@ TEST_F(CorruptState, AFlippedByteFailsTheChecksum) {
 }
 
 TEST_F(CorruptState, OtherVersionsAndFilesAreRefused) {
-  std::string v2 = good();
-  const std::uint32_t two = 2;
-  std::memcpy(v2.data() + 8, &two, sizeof two);
-  EXPECT_EQ(refusal(v2), "format version 2; this build reads version 1");
+  std::string v1 = good();
+  const std::uint32_t one = 1;  // before the goal planner kept its failed detours
+  std::memcpy(v1.data() + 8, &one, sizeof one);
+  EXPECT_EQ(refusal(v1), "format version 1; this build reads version 2");
 
   std::string other = good();
   other[0] = 'X';

@@ -30,6 +30,7 @@ class GoalPlanner {
     std::string mode;
     std::vector<Eigen::Vector3d> path;
     std::map<int, int> failures;
+    std::set<int> detour_failed;
   };
 
   explicit GoalPlanner(const ExplorerParams& params);
@@ -88,9 +89,7 @@ class GoalPlanner {
   std::string mode_;
   std::vector<Eigen::Vector3d> path_;
   std::map<int, int> failures_;  // DER → times no path to it was found
-  // Frontier nodes found out of reach as detours on the current route. Not part of State: a
-  // failed try changes nothing else, so a restored planner that tries again plans the same.
-  std::set<int> detour_failed_;
+  std::set<int> detour_failed_;  // frontier nodes found out of reach as detours on this route
 };
 
 }  // namespace topex
