@@ -2,6 +2,8 @@
 // The frontier module's only contact with PCL (kept out of the public headers): voxel-grid
 // down-sampling and Euclidean clustering of plain Eigen point lists.
 
+#include "topex/frontier/frontier_points.hpp"
+
 #include <Eigen/Core>
 #include <span>
 #include <vector>
@@ -11,6 +13,12 @@ namespace topex::detail {
 // Centroids of the occupied `leaf`-sized voxels (pcl::VoxelGrid), ordered by voxel index, so the
 // output is a deterministic function of the input. A non-positive leaf returns the input.
 std::vector<Eigen::Vector3d> voxelDownsample(std::span<const Eigen::Vector3d> points, double leaf);
+
+// The same centroids in the same order, bit for bit, written into `out` (previous contents
+// replaced): pcl::VoxelGrid's steps (bounds, voxel index, the same radix sort, centroids) done
+// on `scratch`'s vectors, so that once they have grown to the input size nothing is allocated.
+void voxelDownsample(std::span<const Eigen::Vector3d> points, double leaf,
+                     VoxelDownsampleScratch& scratch, std::vector<Eigen::Vector3d>& out);
 
 // Alg. 1, line 1 (EuclideanDistanceCluster, pcl::EuclideanClusterExtraction on a k-d tree).
 // Each cluster lists indices into `points` in ascending order; clusters are ordered by their

@@ -8,9 +8,11 @@ DerTracker::DerTracker(const FrontierParams& frontier, const DerParams& der)
     : frontier_params_(frontier), ders_(der) {}
 
 void DerTracker::addScan(const Scan& scan) {
-  const std::vector<Eigen::Vector3d> fresh =
-      extractFrontierPoints(scan.points, scan.origin, coverage_, frontier_params_);
-  buffer_.insert(buffer_.end(), fresh.begin(), fresh.end());
+  // The scratch and `fresh_` keep their capacity: once they have held the largest scan, a scan
+  // allocates nothing here (STYLE.md rule 7).
+  extractFrontierPoints(scan.points, scan.origin, coverage_, frontier_params_, frontier_scratch_,
+                        fresh_);
+  buffer_.insert(buffer_.end(), fresh_.begin(), fresh_.end());
 }
 
 DerUpdate DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const OccupancyMap& map) {

@@ -5,6 +5,9 @@
 // stage (scan insertion and the period's map snapshot) and the flight-controller link. The
 // planning-side stages (polyhedron, DER, graph, planning) run the core algorithms, which still
 // allocate their working memory; their counts are printed for bench/RESULTS.md, not asserted.
+// (The DER stage's per-scan frontier extraction, DerTracker::addScan, reuses its scratch and
+// allocates nothing once grown, tests/frontier/test_frontier_scratch_alloc.cpp; what the DER
+// thread still allocates is its period's DerSet::update, the clustering of Alg. 1.)
 //
 // This executable is linked with topex_rt_alloc_counter, which replaces operator new and
 // delete with counting versions and reads every thread's counts by its name.
@@ -145,11 +148,17 @@ void print(const std::string& pipeline, const std::vector<ThreadFigure>& figures
            std::uint64_t scans, double window_s) {
   std::printf("%s pipeline, %.1f s window, %llu scans planned in it:\n", pipeline.c_str(),
               window_s, static_cast<unsigned long long>(scans));
+  // Per scan planned, so a stage's per-scan work and its per-period work can be told apart
+  // (five scans a 0.5 s planning period).
+  const double per = scans > 0 ? 1.0 / static_cast<double>(scans) : 0.0;
   for (const ThreadFigure& f : figures) {
-    std::printf("  %-14s threads %d  allocations %8llu  bytes %11llu  deallocations %8llu\n",
+    std::printf("  %-14s threads %d  allocations %8llu  bytes %11llu  deallocations %8llu"
+                "  per scan %8.1f allocations %10.0f bytes\n",
                 f.name.c_str(), f.found, static_cast<unsigned long long>(f.counts.allocations),
                 static_cast<unsigned long long>(f.counts.bytes),
-                static_cast<unsigned long long>(f.counts.deallocations));
+                static_cast<unsigned long long>(f.counts.deallocations),
+                static_cast<double>(f.counts.allocations) * per,
+                static_cast<double>(f.counts.bytes) * per);
   }
 }
 

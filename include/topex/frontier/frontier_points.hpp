@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -17,10 +18,41 @@ struct FrontierParams {
   double coverage_margin = 0.3;   // m, a point this close inside-or-outside a coverage polyhedron counts as covered
 };
 
+// Working storage of the voxel-grid down-sampling, kept by its owner between calls so that once
+// it has grown to the largest input (or been reserved for it) a call allocates nothing.
+struct VoxelDownsampleScratch {
+  struct Entry {  // a point's voxel index and its position in the input
+    unsigned int idx = 0;
+    unsigned int point = 0;
+    bool operator<(const Entry& other) const { return idx < other.idx; }
+  };
+  std::vector<Eigen::Vector3f> cloud;  // the input in single precision, as the voxel grid sees it
+  std::vector<Entry> entries;
+  std::vector<std::vector<Entry>::iterator> bins;  // the radix sort's bin cache
+
+  void reserve(std::size_t points);
+};
+
+// Working storage of extractFrontierPoints, for the overload that allocates nothing once grown.
+struct FrontierScratch {
+  std::vector<Eigen::Vector3d> detected;  // the scan points within ζ_detect
+  VoxelDownsampleScratch voxel;
+
+  // Room for a scan of `points` points (the frontier output is the caller's to reserve).
+  void reserve(std::size_t points);
+};
+
 // Non-finite points are ignored.
 std::vector<Eigen::Vector3d> extractFrontierPoints(std::span<const Eigen::Vector3d> scan,
                                                    const Eigen::Vector3d& origin,
                                                    const PolyhedronSet& coverage,
                                                    const FrontierParams& params);
+
+// The same points in the same order, written into `out` (its previous contents replaced), with
+// the working vectors taken from `scratch`: once `scratch` and `out` have held a scan this large,
+// the call allocates nothing.
+void extractFrontierPoints(std::span<const Eigen::Vector3d> scan, const Eigen::Vector3d& origin,
+                           const PolyhedronSet& coverage, const FrontierParams& params,
+                           FrontierScratch& scratch, std::vector<Eigen::Vector3d>& out);
 
 }  // namespace topex

@@ -47,6 +47,8 @@ class DerTracker {
   DerSet ders_;
   std::vector<Eigen::Vector3d> buffer_;  // frontier points gathered since the last update
   std::vector<Eigen::Vector3d> kept_;    // scratch: the buffer's points still uncovered
+  FrontierScratch frontier_scratch_;     // addScan's working vectors, kept between scans
+  std::vector<Eigen::Vector3d> fresh_;   // scratch: one scan's frontier points
 };
 
 }  // namespace topex
