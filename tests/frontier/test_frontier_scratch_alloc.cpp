@@ -9,22 +9,14 @@
 #include <random>
 #include <vector>
 
+#include "der_scenes.hpp"
 #include "topex/frontier/frontier_points.hpp"
 #include "topex_rt/alloc_counter.hpp"
 
 namespace topex {
 namespace {
 
-ConvexPolyhedron box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  std::vector<Eigen::Vector3d> corners;
-  for (int i = 0; i < 8; ++i) {
-    corners.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
-                         (i & 4) ? hi.z() : lo.z());
-  }
-  auto hull = ConvexPolyhedron::fromPoints(corners);
-  EXPECT_TRUE(hull.has_value());
-  return *hull;
-}
+using test::box;
 
 // A scan-like cloud: returns on a few walls with noise, clustered so that voxels hold many
 // points (the order within a voxel sets its centroid's float sum), some non-finite, some far.
