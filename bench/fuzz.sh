@@ -4,8 +4,13 @@
 # executions per second, new corpus entries and findings (crash, leak, timeout or OOM inputs).
 # Exits 1 if any target found something; the reproducers stay under build-fuzz/runs/<target>/.
 #
-#   bench/fuzz.sh [--seconds N] [--world-seconds M] [targets...]
-#       (default: 60 s each, every target; M, default N, for the three fuzz_world_* targets)
+#   bench/fuzz.sh [--seconds N] [--world-seconds M] [--seed S] [targets...]
+#       (default: 60 s each, every target; M, default N, for the three fuzz_world_* targets;
+#        S, libFuzzer's random seed, default a new one each run: a fixed seed makes a run
+#        replayable, the inputs tried being the same up to where the time runs out)
+#
+# Every finding is also summarised in build-fuzz/findings.txt (target, file, the error lines and,
+# for a small input, the input itself in base64), which outlives a build machine's log scroll.
 #
 # Replay a finding:  build-fuzz/<target> build-fuzz/runs/<target>/artifacts/crash-...
 set -euo pipefail
@@ -15,6 +20,7 @@ all_targets=(fuzz_mavlink_frame fuzz_mavlink_signing fuzz_config fuzz_vlp16 fuzz
   fuzz_world_mesh fuzz_world_pcd fuzz_world_octomap)
 seconds=60
 world_seconds=""
+seed=""
 targets=()
 while (($#)); do
   case "$1" in
@@ -24,7 +30,10 @@ while (($#)); do
     --world-seconds)
       [[ $# -ge 2 && "$2" =~ ^[0-9]+$ && "$2" -gt 0 ]] || { echo "fuzz.sh: --world-seconds needs a positive integer" >&2; exit 2; }
       world_seconds="$2"; shift 2 ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --seed)
+      [[ $# -ge 2 && "$2" =~ ^[0-9]+$ && "$2" -gt 0 ]] || { echo "fuzz.sh: --seed needs a positive integer" >&2; exit 2; }
+      seed="$2"; shift 2 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *)
       [[ " ${all_targets[*]} " == *" $1 "* ]] || { echo "fuzz.sh: unknown target $1 (have: ${all_targets[*]})" >&2; exit 2; }
@@ -44,6 +53,8 @@ cmake --build "$build" --target "${targets[@]}" -j2 >/dev/null
 
 findings_total=0
 rows=()
+summary="$build/findings.txt"
+: >"$summary"
 for t in "${targets[@]}"; do
   run="$build/runs/$t"
   rm -rf "$run"
@@ -55,6 +66,7 @@ for t in "${targets[@]}"; do
   args=(-max_total_time="$t_seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$run/artifacts/")
   [ -f "fuzz/$t.dict" ] && args+=(-dict="fuzz/$t.dict")
+  [ -n "$seed" ] && args+=(-seed="$seed")
   # Record streams need room for a rotation of packets; world files stay small so that one
   # input costs milliseconds.
   case "$t" in
@@ -80,6 +92,17 @@ for t in "${targets[@]}"; do
   if ((findings > 0)); then
     echo "fuzz.sh: $t: finding(s) in $run/artifacts (log: $run/log.txt)" >&2
     grep -m3 -E "ERROR: |runtime error|==ERROR|deadly signal|uncaught exception" "$run/log.txt" >&2 || true
+    {
+      echo "$t: exit $rc after ${elapsed} s${seed:+ (seed $seed)}; log $run/log.txt"
+      grep -m6 -E "ERROR: |runtime error|==ERROR|deadly signal|uncaught exception|SUMMARY|#[0-9]+ 0x.* in " \
+        "$run/log.txt" | sed 's/^/    /' || true
+      for a in "$run/artifacts"/*; do
+        [ -f "$a" ] || continue
+        size=$(stat -c %s "$a")
+        echo "  $(basename "$a") ($size bytes)"
+        if ((size <= 3072)); then base64 -w 100 "$a" | sed 's/^/    /'; fi
+      done
+    } >>"$summary"
   fi
 done
 

@@ -70,7 +70,8 @@ if [ "$mode" = asan ]; then
 fi
 if [ "$mode" = all ]; then
   # 15 s per target, 10 s for the world-file targets (slow per input: Assimp, PCL, OctoMap).
-  bench/fuzz.sh --seconds 15 --world-seconds 10 || failed+=("fuzz smoke")
+  # A fixed seed, so that what a clean machine finds can be replayed (bench/fuzz.sh --seed 1).
+  bench/fuzz.sh --seconds 15 --world-seconds 10 --seed 1 || failed+=("fuzz smoke")
 fi
 if [ "$mode" = tsan ] || [ "$mode" = asan ]; then
   ((${#failed[@]} == 0))
@@ -80,6 +81,9 @@ fi
 status=0
 (cd build && ctest --output-on-failure -j"$jobs") || status=$?
 if ((${#failed[@]})); then
+  # Repeated here because the fuzz log scrolled past long before the suite's summary.
+  [[ " ${failed[*]} " == *" fuzz smoke "* && -s build-fuzz/findings.txt ]] &&
+    sed 's/^/test.sh: fuzz: /' build-fuzz/findings.txt >&2
   echo "test.sh: also failed: ${failed[*]}" >&2
   status=1
 fi
