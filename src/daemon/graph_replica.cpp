@@ -1,10 +1,24 @@
 #include "topex/daemon/graph_replica.hpp"
 
+#include <cassert>
+
 #include <algorithm>
 
 namespace topex::daemon {
 
+void GraphReplica::reset(const std::shared_ptr<const TopologicalGraph>& graph, int current_node,
+                         std::uint64_t applied) {
+  assert(graph);
+  if (graph == source_ && applied <= applied_) {
+    current_node_ = current_node;
+    return;
+  }
+  reset(*graph, current_node, applied);
+  source_ = graph;
+}
+
 void GraphReplica::reset(const TopologicalGraph& graph, int current_node, std::uint64_t applied) {
+  source_.reset();
   graph_ = graph;
   current_node_ = current_node;
   applied_ = std::max(applied_, applied);

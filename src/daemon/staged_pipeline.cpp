@@ -255,7 +255,11 @@ bool StagedPipeline::graphStep() {
     if (graph_.graph().numNodes(NodeKind::Frontier) == 0) graph_.linkAllRegions(*m.ders, *m.map);
   }
   GraphMessage out;
-  out.graph = std::make_shared<const TopologicalGraph>(graph_.graph());
+  // In steady state the update leaves the graph as it was: the last copy goes again.
+  if (!published_graph_ || !(*published_graph_ == graph_.graph())) {
+    published_graph_ = std::make_shared<const TopologicalGraph>(graph_.graph());
+  }
+  out.graph = published_graph_;
   out.current_node = graph_.currentNode();
   out.edits_applied = edits_applied_;
   out.map = m.map;
@@ -294,7 +298,7 @@ bool StagedPipeline::planningStep() {
       pose_ = PoseMessage{graph_message_.pose, graph_message_.stamp, graph_message_.seq};
       have_pose_ = true;
     }
-    replica_.reset(*graph_message_.graph, graph_message_.current_node,
+    replica_.reset(graph_message_.graph, graph_message_.current_node,
                    graph_message_.edits_applied);
     has_coverage_ = graph_message_.has_coverage;
     planner_.plan(pose_.pose.position, *graph_message_.map, replica_);

@@ -5,6 +5,8 @@
 
 #include "topex/daemon/graph_replica.hpp"
 
+#include <memory>
+
 namespace topex::daemon {
 namespace {
 
@@ -53,6 +55,29 @@ TEST(GraphReplica, AGraphPublishedBeforeTheEditsArrivedGetsThemAgain) {
   EXPECT_TRUE(r.outbox().empty()) << "re-applied edits are not sent twice";
   // Once it has applied edit 1, its graph is the truth: a node it brought back stays.
   r.reset(g, 1, 1);
+  EXPECT_NE(r.graph().node(f8), nullptr);
+}
+
+TEST(GraphReplica, TheSamePublishedGraphAgainKeepsTheEditsUntilItAcknowledgesThem) {
+  // The graph stage sends its last graph again when a period changed nothing.
+  const auto g = std::make_shared<const TopologicalGraph>(twoRooms());
+  GraphReplica r;
+  r.reset(g, 0, 0);
+  const int f8 = *g->frontierNodeOfDer(8);
+  r.removeNode(f8);
+  r.outbox().clear();
+  r.reset(g, 1, 0);
+  EXPECT_EQ(r.currentNode(), 1);
+  EXPECT_EQ(r.graph().node(f8), nullptr) << "the edit the graph stage has not seen stays made";
+  // The same graph, now acknowledging edit 1: it is the truth again (it still has the node),
+  // so the replica must be copied from it, not kept.
+  r.reset(g, 1, 1);
+  EXPECT_NE(r.graph().node(f8), nullptr);
+  // A copy of a graph is another publication even when equal.
+  r.removeNode(f8);
+  r.reset(std::make_shared<const TopologicalGraph>(*g), 0, 1);
+  EXPECT_EQ(r.graph().node(f8), nullptr) << "edit 2 is pending on the new graph";
+  r.reset(g, 0, 2);
   EXPECT_NE(r.graph().node(f8), nullptr);
 }
 

@@ -135,5 +135,31 @@ TEST(TopologicalGraph, MutableNodeEditsInPlace) {
   EXPECT_EQ(g.mutableNode(99), nullptr);
 }
 
+TEST(TopologicalGraph, EqualityIsNodesEdgesPathsAndTheNextId) {
+  const auto build = [] {
+    TopologicalGraph g;
+    const int a = g.addCoverageNode({0, 0, 0}, 0);
+    const int f = g.addFrontierNode(3, {0, 4, 0}, 2.0);
+    g.addEdge(a, f, 4.0, {{0, 0, 0}, {0, 2, 0}, {0, 4, 0}});
+    return g;
+  };
+  const TopologicalGraph g = build();
+  EXPECT_TRUE(build() == g);
+
+  TopologicalGraph moved_point = build();
+  moved_point.addEdge(0, 1, 4.0, {{0, 0, 0}, {0, 2, 1e-9}, {0, 4, 0}});
+  EXPECT_FALSE(moved_point == g) << "one waypoint of one path moved";
+
+  TopologicalGraph other_volume = build();
+  other_volume.mutableNode(1)->volume = 2.5;
+  EXPECT_FALSE(other_volume == g);
+
+  TopologicalGraph removed_and_readded = build();
+  removed_and_readded.removeNode(1);
+  const int f = removed_and_readded.addFrontierNode(3, {0, 4, 0}, 2.0);
+  removed_and_readded.addEdge(0, f, 4.0, {{0, 0, 0}, {0, 2, 0}, {0, 4, 0}});
+  EXPECT_FALSE(removed_and_readded == g) << "the same region under a new node id";
+}
+
 }  // namespace
 }  // namespace topex

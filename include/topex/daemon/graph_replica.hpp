@@ -27,6 +27,11 @@ class GraphReplica final : public GraphAccess {
   // becomes the replica, with the edits it has not seen yet made again on it, so a region the
   // planner set aside does not come back for a period.
   void reset(const TopologicalGraph& graph, int current_node, std::uint64_t applied);
+  // The same for a published graph: when it is the one the replica was last reset from and it
+  // acknowledges no further edits, the replica is already that graph with its pending edits
+  // made, so nothing is copied (the graph stage publishes its last graph again when unchanged).
+  void reset(const std::shared_ptr<const TopologicalGraph>& graph, int current_node,
+             std::uint64_t applied);
 
   const TopologicalGraph& graph() const override { return graph_; }
   int currentNode() const override { return current_node_; }
@@ -48,6 +53,7 @@ class GraphReplica final : public GraphAccess {
   void record(GraphEdit edit);
 
   TopologicalGraph graph_;
+  std::shared_ptr<const TopologicalGraph> source_;  // what graph_ was last copied from
   int current_node_ = -1;
   std::uint64_t next_seq_ = 1;
   std::uint64_t applied_ = 0;

@@ -165,6 +165,7 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   PeriodMessage graph_period_;
   std::uint64_t edits_applied_ = 0;
   bool relink_requested_ = false;
+  std::shared_ptr<const TopologicalGraph> published_graph_;  // the last graph sent on
   // Planning stage only.
   GoalPlanner planner_;
   GraphReplica replica_;

@@ -21,6 +21,8 @@ struct GraphNode {
   std::vector<int> polyhedra;  // coverage node: indices into the coverage PolyhedronSet
   int der_id = -1;             // frontier node: the DER it stands for
   double volume = 0.0;         // frontier node: volume of the DER polyhedron, m³
+
+  friend bool operator==(const GraphNode&, const GraphNode&) = default;
 };
 
 struct GraphEdge {
@@ -28,6 +30,8 @@ struct GraphEdge {
   int b = -1;
   double cost = 0.0;                       // path length, m
   std::vector<Eigen::Vector3d> path;       // waypoints from node a to node b
+
+  friend bool operator==(const GraphEdge&, const GraphEdge&) = default;
 };
 
 class TopologicalGraph {
@@ -62,6 +66,10 @@ class TopologicalGraph {
   std::vector<GraphEdge> edges() const;  // each undirected edge once
   int numNodes(NodeKind kind) const;
   int nextId() const { return next_id_; }
+
+  // The same nodes, edges (paths point for point) and next id: a stage that publishes copies of
+  // the graph sends the last one again when nothing changed, instead of copying it.
+  friend bool operator==(const TopologicalGraph&, const TopologicalGraph&) = default;
 
  private:
   std::map<int, GraphNode> nodes_;
