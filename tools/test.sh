@@ -26,7 +26,13 @@ case "${1:-}" in
   *) echo "test.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
 esac
 
+# Wall time of each part, printed before the suite runs: CI has a time budget to keep.
+phase_start=$SECONDS
+phases=()
+phase_done() { phases+=("$1 $((SECONDS - phase_start)) s"); phase_start=$SECONDS; }
+
 tools/setup.sh
+phase_done "set-up and build"
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 jobs="$(nproc)"
@@ -63,8 +69,14 @@ sanitized() {
     { echo "test.sh: $sanitizers pass FAILED (build log: $dir.log)"; failed+=("$sanitizers"); }
 }
 
-if [ "$mode" = all ] || [ "$mode" = tsan ]; then sanitized thread build-tsan "${tsan_targets[@]}"; fi
-if [ "$mode" = all ]; then sanitized address,undefined build-asan "${asan_targets[@]}"; fi
+if [ "$mode" = all ] || [ "$mode" = tsan ]; then
+  sanitized thread build-tsan "${tsan_targets[@]}"
+  phase_done "thread sanitizer"
+fi
+if [ "$mode" = all ]; then
+  sanitized address,undefined build-asan "${asan_targets[@]}"
+  phase_done "address sanitizer"
+fi
 if [ "$mode" = asan ]; then
   sanitized address,undefined build-asan "${asan_targets[@]}" "${asan_more_targets[@]}"
 fi
@@ -72,12 +84,14 @@ if [ "$mode" = all ]; then
   # 15 s per target, 10 s for the world-file targets (slow per input: Assimp, PCL, OctoMap).
   # A fixed seed, so that what a clean machine finds can be replayed (bench/fuzz.sh --seed 1).
   bench/fuzz.sh --seconds 15 --world-seconds 10 --seed 1 || failed+=("fuzz smoke")
+  phase_done "fuzz smoke"
 fi
 if [ "$mode" = tsan ] || [ "$mode" = asan ]; then
   ((${#failed[@]} == 0))
   exit
 fi
 
+((${#phases[@]})) && echo "test.sh: took $(IFS=,; echo "${phases[*]}" | sed 's/,/, /g')"
 status=0
 (cd build && ctest --output-on-failure -j"$jobs") || status=$?
 if ((${#failed[@]})); then
