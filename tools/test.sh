@@ -42,7 +42,7 @@ tsan_targets=(test_rt test_daemon_staged_pipeline test_daemon_serial_pipeline
   test_daemon_pipeline_checkpoint test_mapping_snapshots)
 # Everything that parses untrusted bytes or text, and rt/: quick to build, so CI runs it.
 asan_targets=(test_rt test_mavlink_codec test_mavlink_datagram_parser test_mavlink_vectors
-  test_mavlink_signing test_sensors_vlp16_packet test_sensors_vlp16_assembler
+  test_mavlink_signing test_mavlink_signing_key test_sensors_vlp16_packet test_sensors_vlp16_assembler
   test_sensors_scan_protocol test_fc_link test_fc_link_guards test_fc_udp test_fc_ned_enu
   test_config test_daemon_operator_control test_daemon_control_socket)
 # The pipelines and the daemon's config pull in the whole core (PCL included): the explicit

@@ -18,7 +18,9 @@ target_compile_definitions(test_mavlink_node_peer PRIVATE
 # Signing: known answers, every verifier verdict, key files, and the node-mavlink cross-check
 # (tools/mavlink_peer/sign.js), which skips itself like the one above.
 find_package(OpenSSL REQUIRED)
-topex_add_test(test_mavlink_signing SOURCES test_signing.cpp
-  DEPS topex_mavlink nlohmann_json::nlohmann_json OpenSSL::Crypto)
-target_compile_definitions(test_mavlink_signing PRIVATE
+topex_add_test(test_mavlink_signing SOURCES test_signing.cpp DEPS topex_mavlink OpenSSL::Crypto)
+topex_add_test(test_mavlink_signing_key SOURCES test_signing_key.cpp DEPS topex_mavlink)
+topex_add_test(test_mavlink_signing_node_peer SOURCES test_signing_node_peer.cpp
+  DEPS topex_mavlink nlohmann_json::nlohmann_json)
+target_compile_definitions(test_mavlink_signing_node_peer PRIVATE
   TOPEX_NODE_EXECUTABLE="${TOPEX_NODE_EXECUTABLE}")
