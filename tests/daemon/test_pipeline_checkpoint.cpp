@@ -17,14 +17,11 @@
 #include <thread>
 #include <vector>
 
-#include "topex/config/config.hpp"
+#include "pipeline_fixture.hpp"
 #include "topex/daemon/checkpoint.hpp"
 #include "topex/daemon/daemon_config.hpp"
 #include "topex/daemon/serial_pipeline.hpp"
 #include "topex/daemon/staged_pipeline.hpp"
-#include "topex/sim/cave_generator.hpp"
-#include "topex/sim/lidar_simulator.hpp"
-#include "topex_rt/deadline_monitor.hpp"
 
 namespace topex::daemon {
 namespace {
@@ -49,47 +46,20 @@ class CaptureSink final : public StateSink {
   std::vector<std::shared_ptr<const ExplorerState>> states_;
 };
 
-rt::DeadlineMonitorConfig monitorConfig() {
-  rt::DeadlineMonitorConfig m;
-  m.stages = {{"ingest", 20ms}, {"polyhedron", 30ms}, {"der", 40ms},
-              {"graph", 60ms},  {"planning", 80ms}};
-  m.end_to_end_budget = 100ms;
-  return m;
-}
+using pipeline_test::waitFor;
 
-struct Fixture {
-  TopexConfig core = defaultConfig();
-  GeneratedWorld world = generateCave(core.cave);
-  LidarSimulator lidar{core.lidar};
-  rt::SteadyClock clock;
-  rt::DeadlineMonitor monitor{clock, monitorConfig()};
+struct Fixture : pipeline_test::CaveFixture {
   DaemonConfig config = [] {
     DaemonConfig c;
     c.checkpoint_period_s = 0.5;
     return c;
   }();
 
-  // Scan `seq` from `ahead` metres into the cave's first tunnel, stamped 0.1 s apart.
-  ScanMessage scanAt(rt::TimePoint t0, std::uint64_t seq, double ahead) const {
-    const Eigen::Vector3d p =
-        world.start + ahead * Eigen::Vector3d(std::cos(world.start_yaw), std::sin(world.start_yaw), 0.0);
-    ScanMessage m;
-    m.scan = lidar.scan(world.world, p, world.start_yaw, 0.1 * static_cast<double>(seq));
-    m.pose = Pose{p, world.start_yaw};
-    m.stamp = t0 + seq * 100ms;
-    m.seq = seq;
-    return m;
+  // Scan `seq` from `ahead` metres into the cave's first tunnel, stamped 0.1 s apart from t0.
+  ScanMessage scanFrom(rt::TimePoint t0, std::uint64_t seq, double ahead) const {
+    return scanAt(t0 + seq * 100ms, seq, ahead);
   }
 };
-
-bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return done();
-}
 
 // Feeds `scans` scans at the sensor's pace, each one planned on before the next.
 void fly(Pipeline& pipeline, const Fixture& f, rt::TimePoint t0, std::uint64_t first,
@@ -97,7 +67,7 @@ void fly(Pipeline& pipeline, const Fixture& f, rt::TimePoint t0, std::uint64_t f
   for (std::uint64_t i = first; i < first + scans; ++i) {
     std::this_thread::sleep_until(t0 + (i - first) * 100ms);
     const double ahead = from_m + 0.05 * static_cast<double>(i - first);
-    ASSERT_TRUE(pipeline.pushScan(f.scanAt(t0, i, ahead)));
+    ASSERT_TRUE(pipeline.pushScan(f.scanFrom(t0, i, ahead)));
     ASSERT_TRUE(waitFor([&] { return pipeline.stats().scans_planned >= i + 1 - first; }, 5s));
   }
 }

@@ -7,49 +7,20 @@
 #include <chrono>
 #include <thread>
 
-#include "topex/config/config.hpp"
+#include "pipeline_fixture.hpp"
 #include "topex/daemon/serial_pipeline.hpp"
-#include "topex/sim/cave_generator.hpp"
-#include "topex/sim/lidar_simulator.hpp"
-#include "topex_rt/deadline_monitor.hpp"
 
 namespace topex::daemon {
 namespace {
 
 using namespace std::chrono_literals;
 
-rt::DeadlineMonitorConfig monitorConfig() {
-  rt::DeadlineMonitorConfig m;
-  m.stages = {{"sensor", 30ms}, {"planning", 80ms}, {"fc_link", 2ms}};
-  m.end_to_end_budget = 100ms;
-  return m;
-}
+using pipeline_test::waitFor;
 
-struct Fixture {
-  TopexConfig core = defaultConfig();
-  GeneratedWorld world = generateCave(core.cave);
-  LidarSimulator lidar{core.lidar};
-  rt::SteadyClock clock;
-  rt::DeadlineMonitor monitor{clock, monitorConfig()};
-
-  ScanMessage scanAt(rt::TimePoint stamp, std::uint64_t seq) const {
-    ScanMessage m;
-    m.scan = lidar.scan(world.world, world.start, world.start_yaw, 0.1 * static_cast<double>(seq));
-    m.pose = Pose{world.start, world.start_yaw};
-    m.stamp = stamp;
-    m.seq = seq;
-    return m;
-  }
+// The serial pipeline's budgets; every scan is from the cave's start.
+struct Fixture : pipeline_test::CaveFixture {
+  Fixture() : CaveFixture(pipeline_test::serialMonitorConfig()) {}
 };
-
-bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return done();
-}
 
 TEST(SerialPipeline, PlansEveryScanAtTheSensorRateAndFeedsBothReaders) {
   Fixture f;

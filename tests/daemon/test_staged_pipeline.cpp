@@ -10,53 +10,16 @@
 #include <functional>
 #include <thread>
 
-#include "topex/config/config.hpp"
 #include "topex/daemon/staged_pipeline.hpp"
-#include "topex/sim/cave_generator.hpp"
-#include "topex/sim/lidar_simulator.hpp"
-#include "topex_rt/deadline_monitor.hpp"
+#include "pipeline_fixture.hpp"
 
 namespace topex::daemon {
 namespace {
 
 using namespace std::chrono_literals;
 
-rt::DeadlineMonitorConfig monitorConfig() {
-  rt::DeadlineMonitorConfig m;
-  m.stages = {{"ingest", 20ms}, {"polyhedron", 30ms}, {"der", 40ms},
-              {"graph", 60ms},  {"planning", 80ms}};
-  m.end_to_end_budget = 100ms;
-  return m;
-}
-
-struct Fixture {
-  TopexConfig core = defaultConfig();
-  GeneratedWorld world = generateCave(core.cave);
-  LidarSimulator lidar{core.lidar};
-  rt::SteadyClock clock;
-  rt::DeadlineMonitor monitor{clock, monitorConfig()};
-
-  // A scan from `ahead` metres along the start heading (the cave's first tunnel).
-  ScanMessage scanAt(rt::TimePoint stamp, std::uint64_t seq, double ahead = 0.0) const {
-    const Eigen::Vector3d p =
-        world.start + ahead * Eigen::Vector3d(std::cos(world.start_yaw), std::sin(world.start_yaw), 0.0);
-    ScanMessage m;
-    m.scan = lidar.scan(world.world, p, world.start_yaw, 0.1 * static_cast<double>(seq));
-    m.pose = Pose{p, world.start_yaw};
-    m.stamp = stamp;
-    m.seq = seq;
-    return m;
-  }
-};
-
-bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return done();
-}
+using pipeline_test::waitFor;
+using Fixture = pipeline_test::CaveFixture;
 
 std::uint64_t ringDrops(const PipelineStats& s, const std::string& name) {
   for (const RingStats& r : s.rings) {
