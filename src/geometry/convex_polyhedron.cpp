@@ -19,16 +19,15 @@ FILE* qhullSink() {
   return sink;
 }
 
-// Hull facets as qhull reports them, before we translate them into our own types.
-struct RawHull {
-  std::vector<int> vertex_ids;                 // input point index of each hull vertex
-  std::vector<std::array<int, 3>> triangles;   // indices into vertex_ids, outward winding
-  std::vector<ConvexPolyhedron::Plane> planes;  // one per triangle
-  std::vector<std::array<int, 3>> neighbors;    // triangles across each edge
-};
-
-// Runs qhull on `coords` (x0 y0 z0 x1 ...). Returns false when qhull finds no hull.
-bool runQhull(std::vector<double>& coords, RawHull& out) {
+// Runs qhull on `out.coords` (x0 y0 z0 x1 ...) and leaves its hull facets in `out`'s
+// vertex_ids, triangles, planes and neighbors, before we translate them into our own types.
+// Returns false when qhull finds no hull.
+bool runQhull(HullScratch& out) {
+  out.vertex_ids.clear();
+  out.triangles.clear();
+  out.planes.clear();
+  out.neighbors.clear();
+  std::vector<double>& coords = out.coords;
   FILE* sink = qhullSink();
   if (sink == nullptr) {
     return false;  // without a sink qhull would print to stderr
@@ -44,7 +43,8 @@ bool runQhull(std::vector<double>& coords, RawHull& out) {
 
   bool ok = exitcode == 0;
   if (ok) {
-    std::vector<int> index_of_vertex(static_cast<std::size_t>(qh->vertex_id) + 1, -1);
+    // Each vertex's and facet's index in our lists is kept in its visitid, free once qhull is
+    // done (indexing by qhull id instead would need arrays as long as its id counters).
     vertexT* vertex = nullptr;
     vertexT** vertexp = nullptr;
     FORALLvertices {
@@ -53,15 +53,20 @@ bool runQhull(std::vector<double>& coords, RawHull& out) {
         ok = false;
         break;
       }
-      index_of_vertex[vertex->id] = static_cast<int>(out.vertex_ids.size());
+      vertex->visitid = static_cast<unsigned int>(out.vertex_ids.size());
       out.vertex_ids.push_back(point_id);
     }
-    std::vector<int> index_of_facet(static_cast<std::size_t>(qh->facet_id) + 1, -1);
     facetT* facet = nullptr;
-    int facet_count = 0;
+    unsigned int facet_count = 0;
     FORALLfacets {
-      index_of_facet[facet->id] = facet_count++;
+      facet->visitid = facet_count++;
     }
+    const auto vertex_index = [&](const vertexT* v) {
+      return v->visitid < out.vertex_ids.size() ? static_cast<int>(v->visitid) : -1;
+    };
+    const auto facet_index = [&](const facetT* f) {
+      return f->visitid < facet_count ? static_cast<int>(f->visitid) : -1;
+    };
     FORALLfacets {
       if (!ok) {
         break;
@@ -71,7 +76,7 @@ bool runQhull(std::vector<double>& coords, RawHull& out) {
       int k = 0;
       FOREACHvertex_(facet->vertices) {
         if (k < 3) {
-          tri[k] = index_of_vertex[vertex->id];
+          tri[k] = vertex_index(vertex);
           pts[k] = vertex->point;
         }
         ++k;
@@ -93,7 +98,7 @@ bool runQhull(std::vector<double>& coords, RawHull& out) {
       int m = 0;
       FOREACHneighbor_(facet) {
         if (m < 3) {
-          adjacent[m] = index_of_facet[neighbor->id];
+          adjacent[m] = facet_index(neighbor);
         }
         ++m;
       }
@@ -118,10 +123,12 @@ bool runQhull(std::vector<double>& coords, RawHull& out) {
 // one plane per flat face so contains()/clipSegment() test fewer half-spaces. Triangles of one
 // face are connected through neighbours with (to joggle level) the same plane, so a union-find
 // over neighbour pairs finds the faces in linear time.
-std::vector<ConvexPolyhedron::Plane> facePlanes(const RawHull& raw, double scale) {
+// Written into `unique` (previous contents replaced).
+void facePlanes(HullScratch& raw, double scale, std::vector<ConvexPolyhedron::Plane>& unique) {
   constexpr double kNormalTol = 1e-9;
   const double offset_tol = 1e-9 * scale;
-  std::vector<int> parent(raw.planes.size());
+  std::vector<int>& parent = raw.parent;
+  parent.resize(raw.planes.size());
   for (std::size_t i = 0; i < parent.size(); ++i) {
     parent[i] = static_cast<int>(i);
   }
@@ -142,13 +149,12 @@ std::vector<ConvexPolyhedron::Plane> facePlanes(const RawHull& raw, double scale
       }
     }
   }
-  std::vector<ConvexPolyhedron::Plane> unique;
+  unique.clear();
   for (std::size_t i = 0; i < raw.planes.size(); ++i) {
     if (find(static_cast<int>(i)) == static_cast<int>(i)) {
       unique.push_back(raw.planes[i]);
     }
   }
-  return unique;
 }
 
 // Largest absolute coordinate, at least 1: the length scale of numerical tolerances.
@@ -164,35 +170,58 @@ double interiorMargin(const Eigen::AlignedBox3d& box) { return 1e-9 * coordinate
 
 std::optional<ConvexPolyhedron> ConvexPolyhedron::fromPoints(
     std::span<const Eigen::Vector3d> points) {
-  if (points.size() < 4 ||
-      points.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) {
+  HullScratch scratch;
+  ConvexPolyhedron poly;
+  if (!poly.build(points, scratch)) {
     return std::nullopt;
   }
-  std::vector<double> coords;
+  return poly;
+}
+
+bool ConvexPolyhedron::fromPoints(std::span<const Eigen::Vector3d> points, HullScratch& scratch,
+                                  ConvexPolyhedron& out) {
+  if (points.size() < 4 ||
+      points.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) {
+    return false;
+  }
+  // Room for the largest hull of this many points, in the scratch and in `out`.
+  scratch.reserve(points.size());
+  out.reserve(points.size());
+  return out.build(points, scratch);
+}
+
+bool ConvexPolyhedron::build(std::span<const Eigen::Vector3d> points, HullScratch& scratch) {
+  ConvexPolyhedron& poly = *this;
+  if (points.size() < 4 ||
+      points.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) {
+    return false;
+  }
+  std::vector<double>& coords = scratch.coords;
+  coords.clear();
   coords.reserve(points.size() * 3);
   for (const auto& p : points) {
     if (!p.allFinite()) {
-      return std::nullopt;
+      return false;
     }
     coords.insert(coords.end(), {p.x(), p.y(), p.z()});
   }
 
-  RawHull raw;
-  if (!runQhull(coords, raw)) {
-    return std::nullopt;
+  if (!runQhull(scratch)) {
+    return false;
   }
 
-  ConvexPolyhedron poly;
   // Vertices are the caller's exact input points (qhull's copies are joggled by ~1e-11).
-  poly.vertices_.reserve(raw.vertex_ids.size());
-  for (const int id : raw.vertex_ids) {
+  poly.vertices_.clear();
+  poly.vertices_.reserve(scratch.vertex_ids.size());
+  for (const int id : scratch.vertex_ids) {
     poly.vertices_.push_back(points[static_cast<std::size_t>(id)]);
   }
-  poly.triangles_ = std::move(raw.triangles);
+  poly.triangles_.assign(scratch.triangles.begin(), scratch.triangles.end());
+  poly.box_.setEmpty();
   for (const auto& v : poly.vertices_) {
     poly.box_.extend(v);
   }
-  poly.planes_ = facePlanes(raw, coordinateScale(poly.box_));
+  facePlanes(scratch, coordinateScale(poly.box_), poly.planes_);
 
   // Volume and volume centroid by decomposing into tetrahedra (ref, a, b, c), one per
   // boundary triangle; ref is the vertex mean so the terms stay well conditioned.
@@ -221,10 +250,40 @@ std::optional<ConvexPolyhedron> ConvexPolyhedron::fromPoints(
     poly.volume_ = std::max(volume, 0.0);
     poly.centroid_ = ref;
   }
+  poly.radius_ = 0.0;
   for (const auto& v : poly.vertices_) {
     poly.radius_ = std::max(poly.radius_, (v - poly.centroid_).norm());
   }
-  return poly;
+  return true;
+}
+
+namespace {
+
+// Capacity for `n`, at least doubled when it grows, so that inputs growing a little every call
+// reallocate only now and then.
+template <typename T>
+void reserveGrowing(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(std::max(n, 2 * v.capacity()));
+}
+
+// A simplicial hull of V <= points vertices has 2 V - 4 triangles.
+std::size_t maxTriangles(std::size_t points) { return points >= 4 ? 2 * points - 4 : 0; }
+
+}  // namespace
+
+void ConvexPolyhedron::reserve(std::size_t points) {
+  reserveGrowing(vertices_, points);
+  reserveGrowing(triangles_, maxTriangles(points));
+  reserveGrowing(planes_, maxTriangles(points));
+}
+
+void HullScratch::reserve(std::size_t points) {
+  reserveGrowing(coords, 3 * points);
+  reserveGrowing(vertex_ids, points);
+  reserveGrowing(triangles, maxTriangles(points));
+  reserveGrowing(planes, maxTriangles(points));
+  reserveGrowing(neighbors, maxTriangles(points));
+  reserveGrowing(parent, maxTriangles(points));
 }
 
 bool ConvexPolyhedron::contains(const Eigen::Vector3d& p, double tolerance) const {

@@ -6,12 +6,15 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <span>
 #include <utility>
 #include <vector>
 
 namespace topex {
+
+struct HullScratch;
 
 class ConvexPolyhedron {
  public:
@@ -24,6 +27,15 @@ class ConvexPolyhedron {
   // Convex hull of `points` through qhull (joggled, so near-flat input still gives a thin hull).
   // Returns nullopt for fewer than 4 points, non-finite input, or when qhull finds no hull.
   static std::optional<ConvexPolyhedron> fromPoints(std::span<const Eigen::Vector3d> points);
+  // The same hull, bit for bit, written into `out` (its previous contents replaced) with the
+  // working vectors taken from `scratch`: once `scratch` and `out` have held this many points,
+  // no operator new is called (qhull's own working memory is still malloc'd and freed inside the
+  // call). Returns false where the other overload returns nullopt; `out` is then unspecified.
+  static bool fromPoints(std::span<const Eigen::Vector3d> points, HullScratch& scratch,
+                         ConvexPolyhedron& out);
+  // Room for the hull of up to `points` points (at least doubling the room when it grows), so
+  // that a hull computed into this polyhedron, or copied into it, needs no more memory.
+  void reserve(std::size_t points);
 
   const std::vector<Eigen::Vector3d>& vertices() const { return vertices_; }
   const std::vector<Plane>& planes() const { return planes_; }
@@ -49,6 +61,9 @@ class ConvexPolyhedron {
   bool overlaps(const ConvexPolyhedron& other) const;
 
  private:
+  // fromPoints into this polyhedron, its previous contents replaced.
+  bool build(std::span<const Eigen::Vector3d> points, HullScratch& scratch);
+
   std::vector<Eigen::Vector3d> vertices_;
   std::vector<Plane> planes_;
   std::vector<std::array<int, 3>> triangles_;
@@ -56,6 +71,19 @@ class ConvexPolyhedron {
   double volume_ = 0.0;
   Eigen::AlignedBox3d box_;
   double radius_ = 0.0;
+};
+
+// Working storage of ConvexPolyhedron::fromPoints, kept by its owner between calls.
+struct HullScratch {
+  std::vector<double> coords;                    // qhull's input, x0 y0 z0 x1 ...
+  std::vector<int> vertex_ids;                   // input point index of each hull vertex
+  std::vector<std::array<int, 3>> triangles;     // indices into vertex_ids, outward winding
+  std::vector<ConvexPolyhedron::Plane> planes;   // one per triangle
+  std::vector<std::array<int, 3>> neighbors;     // triangles across each edge
+  std::vector<int> parent;                       // union-find over the triangles' planes
+
+  // Room for the hull of up to `points` points (at least doubling the room when it grows).
+  void reserve(std::size_t points);
 };
 
 }  // namespace topex
