@@ -10,21 +10,43 @@
 namespace topex {
 namespace {
 
-// Union of two regions' points, down-sampled (MergeRegions). Down-sampling two small regions
-// can leave fewer than four points; the raw union is hulled then, so a merge never fails on it.
-std::pair<std::vector<Eigen::Vector3d>, std::optional<ConvexPolyhedron>> mergedPoints(
-    const std::vector<Eigen::Vector3d>& existing, const std::vector<Eigen::Vector3d>& added,
-    double leaf) {
-  std::vector<Eigen::Vector3d> all;
-  all.reserve(existing.size() + added.size());
+// Capacity for `n`, at least doubled when it grows, so that a region gaining a few points every
+// period reallocates only now and then.
+template <typename T>
+void reserveGrowing(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(std::max(n, 2 * v.capacity()));
+}
+
+// Union of two regions' points, down-sampled (MergeRegions), left in `scratch.reduced` and its
+// hull in `scratch.merged_hull`; returns false when neither hull exists. Down-sampling two
+// small regions can leave fewer than four points; the raw union is hulled then (and copied to
+// `scratch.reduced`), so a merge never fails on it.
+bool mergedPoints(const std::vector<Eigen::Vector3d>& existing,
+                  const std::vector<Eigen::Vector3d>& added, double leaf, DerScratch& scratch) {
+  std::vector<Eigen::Vector3d>& all = scratch.merged;
+  all.clear();
   all.insert(all.end(), existing.begin(), existing.end());
   all.insert(all.end(), added.begin(), added.end());
-  std::vector<Eigen::Vector3d> reduced = detail::voxelDownsample(all, leaf);
-  if (auto hull = ConvexPolyhedron::fromPoints(reduced)) {
-    return {std::move(reduced), std::move(hull)};
+  detail::voxelDownsample(all, leaf, scratch.voxel, scratch.reduced);
+  if (ConvexPolyhedron::fromPoints(scratch.reduced, scratch.qhull, scratch.merged_hull)) {
+    return true;
   }
-  auto hull = ConvexPolyhedron::fromPoints(all);
-  return {std::move(all), std::move(hull)};
+  if (ConvexPolyhedron::fromPoints(all, scratch.qhull, scratch.merged_hull)) {
+    reserveGrowing(scratch.reduced, all.size());
+    scratch.reduced = all;
+    return true;
+  }
+  return false;
+}
+
+// A merge's result into `region`. Copies, not moves: the region's vectors keep their capacity,
+// the hull's reserved for the largest hull of as many points, so that the next period's merge
+// into it needs no memory unless the region gains points.
+void takeMerged(Der& region, const DerScratch& scratch) {
+  reserveGrowing(region.points, scratch.reduced.size());
+  region.points = scratch.reduced;
+  region.polyhedron.reserve(region.points.size());
+  region.polyhedron = scratch.merged_hull;
 }
 
 // True when some point of `a` lies within `tolerance` of some point of `b`.
@@ -51,36 +73,47 @@ DerSet::DerSet(const DerParams& params) : params_(params) {}
 
 std::vector<int> DerSet::update(std::span<const Eigen::Vector3d> frontier_points,
                                 const OccupancyMap& map, const PolyhedronSet& coverage) {
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(frontier_points.size());
+  DerScratch scratch;
+  std::vector<int> touched;
+  update(frontier_points, map, coverage, scratch, touched);
+  return touched;
+}
+
+void DerSet::update(std::span<const Eigen::Vector3d> frontier_points, const OccupancyMap& map,
+                    const PolyhedronSet& coverage, DerScratch& scratch,
+                    std::vector<int>& touched) {
+  std::vector<Eigen::Vector3d>& points = scratch.points;
+  points.clear();
   for (const Eigen::Vector3d& p : frontier_points) {
     if (p.allFinite()) {
       points.push_back(p);
     }
   }
 
-  std::vector<int> touched;
+  touched.clear();
   // Alg. 1, line 1.
-  const auto clusters =
-      detail::euclideanClusters(points, params_.cluster_tolerance, params_.min_cluster_size);
-  for (const std::vector<int>& cluster : clusters) {
+  EuclideanClusterScratch& clustering = scratch.clustering;
+  detail::euclideanClusters(points, params_.cluster_tolerance, params_.min_cluster_size,
+                            clustering);
+  for (std::size_t c = 0; c < clustering.clusters(); ++c) {
     // Line 4: GenerateDistinctiveRegion.
-    std::vector<Eigen::Vector3d> cluster_points;
-    cluster_points.reserve(cluster.size());
-    for (int i : cluster) {
+    std::vector<Eigen::Vector3d>& cluster_points = scratch.cluster_points;
+    cluster_points.clear();
+    for (int i : clustering.cluster(c)) {
       cluster_points.push_back(points[static_cast<std::size_t>(i)]);
     }
-    std::optional<ConvexPolyhedron> hull = ConvexPolyhedron::fromPoints(cluster_points);
-    if (!hull) {
+    ConvexPolyhedron& hull = scratch.hull;
+    if (!ConvexPolyhedron::fromPoints(cluster_points, scratch.qhull, hull)) {
       continue;
     }
 
     // Line 5: NearbyExistDistinctiveRegions, nearest centroid first (ties by id). Regions added
     // earlier in this same call count as existing, as V_E grows inside the loop of Alg. 1.
-    std::vector<std::pair<double, int>> nearby;
+    std::vector<std::pair<double, int>>& nearby = scratch.nearby;
+    nearby.clear();
     const double radius_sq = params_.merge_search_radius * params_.merge_search_radius;
     for (const auto& [id, region] : regions_) {
-      const double d_sq = (region.polyhedron.centroid() - hull->centroid()).squaredNorm();
+      const double d_sq = (region.polyhedron.centroid() - hull.centroid()).squaredNorm();
       if (d_sq <= radius_sq) {
         nearby.emplace_back(d_sq, id);
       }
@@ -90,24 +123,25 @@ std::vector<int> DerSet::update(std::span<const Eigen::Vector3d> frontier_points
     // Same cluster of F, split only by time: merge into every region it touches.
     bool merged = false;
     if (params_.merge_contiguous) {
-      std::vector<int> touching;
+      std::vector<int>& touching = scratch.touching;
+      touching.clear();
       for (const auto& [id, region] : regions_) {
-        if (contiguous(cluster_points, hull->boundingBox(), region.points,
+        if (contiguous(cluster_points, hull.boundingBox(), region.points,
                        region.polyhedron.boundingBox(), params_.cluster_tolerance)) {
           touching.push_back(id);
         }
       }
       if (!touching.empty()) {
         Der& keep = regions_.at(touching.front());
-        std::vector<Eigen::Vector3d> added = cluster_points;
+        std::vector<Eigen::Vector3d>& added = scratch.added;
+        reserveGrowing(added, cluster_points.size());
+        added = cluster_points;
         for (std::size_t k = 1; k < touching.size(); ++k) {
           const Der& other = regions_.at(touching[k]);
           added.insert(added.end(), other.points.begin(), other.points.end());
         }
-        auto [merged_points, merged_hull] = mergedPoints(keep.points, added, params_.point_leaf);
-        if (merged_hull) {
-          keep.points = std::move(merged_points);
-          keep.polyhedron = std::move(*merged_hull);
+        if (mergedPoints(keep.points, added, params_.point_leaf, scratch)) {
+          takeMerged(keep, scratch);
           touched.push_back(keep.id);
           for (std::size_t k = 1; k < touching.size(); ++k) regions_.erase(touching[k]);
           merged = true;
@@ -121,16 +155,13 @@ std::vector<int> DerSet::update(std::span<const Eigen::Vector3d> frontier_points
       auto found = regions_.find(id);
       if (found == regions_.end()) continue;
       Der& region = found->second;
-      if (!mutuallyVisible(*hull, region.polyhedron, map, coverage)) {
+      if (!mutuallyVisible(hull, region.polyhedron, map, coverage)) {
         continue;
       }
-      auto [merged_points, merged_hull] =
-          mergedPoints(region.points, cluster_points, params_.point_leaf);
-      if (!merged_hull) {
+      if (!mergedPoints(region.points, cluster_points, params_.point_leaf, scratch)) {
         continue;
       }
-      region.points = std::move(merged_points);
-      region.polyhedron = std::move(*merged_hull);
+      takeMerged(region, scratch);
       touched.push_back(id);
       merged = true;
       break;
@@ -139,7 +170,7 @@ std::vector<int> DerSet::update(std::span<const Eigen::Vector3d> frontier_points
     // Lines 15-17.
     if (!merged) {
       const int id = next_id_++;
-      regions_.emplace(id, Der{id, std::move(cluster_points), std::move(*hull)});
+      regions_.emplace(id, Der{id, cluster_points, hull});
       touched.push_back(id);
     }
   }
@@ -147,7 +178,6 @@ std::vector<int> DerSet::update(std::span<const Eigen::Vector3d> frontier_points
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
   std::erase_if(touched, [&](int id) { return regions_.count(id) == 0; });
-  return touched;
 }
 
 DerSet::Pruned DerSet::pruneCovered(const ConvexPolyhedron& coverage) {

@@ -6,11 +6,10 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 
@@ -133,37 +132,166 @@ void voxelDownsample(std::span<const Eigen::Vector3d> points, double leaf,
   }
 }
 
-std::vector<std::vector<int>> euclideanClusters(std::span<const Eigen::Vector3d> points,
-                                                double tolerance, int min_size) {
+namespace {
+
+// The squared distance FLANN's L2_Simple<float> gives pcl::KdTreeFLANN (query minus point,
+// axis by axis, summed in float in this order). This file is built with -ffp-contract=off so
+// that it is rounded as in the PCL library.
+float flannDistance(const Eigen::Vector3f& q, const Eigen::Vector3f& p) {
+  float result = 0.0f;
+  for (int a = 0; a < 3; ++a) {
+    const float diff = q[a] - p[a];
+    result += diff * diff;
+  }
+  return result;
+}
+
+bool cellLess(const EuclideanClusterScratch::Cell& c, std::int64_t x, std::int64_t y,
+              std::int64_t z) {
+  return c.x != x ? c.x < x : (c.y != y ? c.y < y : c.z < z);
+}
+
+// Grid coordinate of `v` for cells `inv` to a metre; clamping keeps huge coordinates in range
+// and never moves two values further apart, so neighbours stay in adjacent cells.
+std::int64_t cellCoordinate(float v, double inv) {
+  constexpr double kLimit = 4611686018427387904.0;  // 2^62
+  return static_cast<std::int64_t>(std::clamp(std::floor(static_cast<double>(v) * inv), -kLimit, kLimit));
+}
+
+}  // namespace
+
+void euclideanClusters(std::span<const Eigen::Vector3d> points, double tolerance, int min_size,
+                       EuclideanClusterScratch& scratch) {
+  std::vector<int>& members = scratch.members;
+  std::vector<int>& starts = scratch.starts;
+  members.clear();
+  starts.clear();
+  starts.push_back(0);
   if (points.empty()) {
-    return {};
+    return;
   }
-  const auto cloud = toCloud(points);
-  auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-  tree->setInputCloud(cloud);
-
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> extraction;
-  extraction.setClusterTolerance(tolerance);
-  extraction.setMinClusterSize(std::max(1, min_size));
-  extraction.setMaxClusterSize(std::numeric_limits<int>::max());
-  extraction.setSearchMethod(tree);
-  extraction.setInputCloud(cloud);
-  std::vector<pcl::PointIndices> found;
-  extraction.extract(found);
-
-  std::vector<std::vector<int>> clusters;
-  clusters.reserve(found.size());
-  for (const pcl::PointIndices& c : found) {
-    std::vector<int> indices(c.indices.begin(), c.indices.end());
-    std::sort(indices.begin(), indices.end());
-    clusters.push_back(std::move(indices));
+  std::vector<Eigen::Vector3f>& cloud = scratch.cloud;
+  cloud.clear();
+  for (const Eigen::Vector3d& p : points) {
+    cloud.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                       static_cast<float>(p.z()));
   }
-  // PCL orders clusters by size with an unstable sort; order by first appearance instead so the
-  // merge order of Alg. 1 does not depend on ties.
-  std::sort(
-      clusters.begin(), clusters.end(),
-      [](const std::vector<int>& a, const std::vector<int>& b) { return a.front() < b.front(); });
-  return clusters;
+  const int n = static_cast<int>(cloud.size());
+
+  // The search radius as it reaches FLANN: EuclideanClusterExtraction passes the tolerance as a
+  // float, KdTreeFLANN::radiusSearch squares it in double and casts the square to float, and a
+  // point is a neighbour when its squared distance is strictly below that (RadiusResultSet).
+  // A zero or NaN square finds nothing, not even the query point.
+  const auto tol = static_cast<double>(static_cast<float>(tolerance));
+  const auto radius_sq = static_cast<float>(tol * tol);
+  const bool searches = radius_sq > 0.0f;
+
+  if (searches) {
+    // Cells a little wider than the radius: a pair whose float distance is below radius_sq is
+    // less than sqrt(radius_sq) (1 + 2^-23) apart on each axis, so in the same or adjacent cells.
+    const double inv = 1.0 / (std::sqrt(static_cast<double>(radius_sq)) * (1.0 + 1.0 / 1024.0));
+    using Entry = EuclideanClusterScratch::Entry;
+    using Cell = EuclideanClusterScratch::Cell;
+    std::vector<Entry>& entries = scratch.entries;
+    entries.clear();
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3f& q = cloud[static_cast<std::size_t>(k)];
+      entries.push_back(Entry{cellCoordinate(q.x(), inv), cellCoordinate(q.y(), inv),
+                              cellCoordinate(q.z(), inv), k});
+    }
+    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+      if (a.x != b.x) return a.x < b.x;
+      if (a.y != b.y) return a.y < b.y;
+      if (a.z != b.z) return a.z < b.z;
+      return a.point < b.point;
+    });
+    std::vector<Cell>& cells = scratch.cells;
+    std::vector<int>& cell_of_point = scratch.cell_of_point;
+    cells.clear();
+    cell_of_point.resize(static_cast<std::size_t>(n));
+    for (int e = 0; e < n; ++e) {
+      const Entry& entry = entries[static_cast<std::size_t>(e)];
+      if (cells.empty() || cells.back().x != entry.x || cells.back().y != entry.y ||
+          cells.back().z != entry.z) {
+        cells.push_back(Cell{entry.x, entry.y, entry.z, e, e});
+      }
+      cells.back().last = e + 1;
+      cell_of_point[static_cast<std::size_t>(entry.point)] = static_cast<int>(cells.size()) - 1;
+    }
+    std::vector<int>& neighbor_cells = scratch.neighbor_cells;
+    std::vector<int>& neighbor_starts = scratch.neighbor_starts;
+    neighbor_cells.clear();
+    neighbor_starts.clear();
+    for (const Cell& c : cells) {
+      neighbor_starts.push_back(static_cast<int>(neighbor_cells.size()));
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          for (std::int64_t dz = -1; dz <= 1; ++dz) {
+            const std::int64_t x = c.x + dx, y = c.y + dy, z = c.z + dz;
+            const auto it = std::lower_bound(
+                cells.begin(), cells.end(), 0,
+                [&](const Cell& cell, int) { return cellLess(cell, x, y, z); });
+            if (it != cells.end() && it->x == x && it->y == y && it->z == z) {
+              neighbor_cells.push_back(static_cast<int>(it - cells.begin()));
+            }
+          }
+        }
+      }
+    }
+    neighbor_starts.push_back(static_cast<int>(neighbor_cells.size()));
+  }
+
+  // pcl::extractEuclideanClusters: seeds in index order, each grown breadth first through the
+  // radius searches of its points. Its result depends only on which points each search adds,
+  // not on their order: the cluster is the closure of the seed under "a point adds its
+  // unprocessed neighbours". One exception is copied: the k-d tree sorts its results (by
+  // distance, then index) and the clustering skips the first as the query point itself, which
+  // is the lowest-indexed point at distance 0, a duplicate of the query when there is one.
+  std::vector<unsigned char>& processed = scratch.processed;
+  processed.assign(static_cast<std::size_t>(n), 0);
+  const auto min_points = static_cast<std::size_t>(std::max(1, min_size));
+  const auto visit = [&](int j) {
+    if (processed[static_cast<std::size_t>(j)] == 0) {
+      processed[static_cast<std::size_t>(j)] = 1;
+      members.push_back(j);
+    }
+  };
+  for (int seed = 0; seed < n; ++seed) {
+    if (processed[static_cast<std::size_t>(seed)] != 0) {
+      continue;
+    }
+    const std::size_t begin = members.size();
+    visit(seed);
+    for (std::size_t next = begin; searches && next < members.size(); ++next) {
+      const int i = members[next];
+      const Eigen::Vector3f& q = cloud[static_cast<std::size_t>(i)];
+      const auto cell = static_cast<std::size_t>(scratch.cell_of_point[static_cast<std::size_t>(i)]);
+      int skipped = -1;  // the lowest index at distance 0 so far
+      for (int nb = scratch.neighbor_starts[cell]; nb < scratch.neighbor_starts[cell + 1]; ++nb) {
+        const EuclideanClusterScratch::Cell& c =
+            scratch.cells[static_cast<std::size_t>(scratch.neighbor_cells[static_cast<std::size_t>(nb)])];
+        for (int e = c.first; e < c.last; ++e) {
+          const int j = scratch.entries[static_cast<std::size_t>(e)].point;
+          const float d = flannDistance(q, cloud[static_cast<std::size_t>(j)]);
+          if (!(d < radius_sq)) {
+            continue;
+          }
+          if (d == 0.0f && (skipped < 0 || j < skipped)) {
+            if (skipped >= 0) visit(skipped);
+            skipped = j;
+          } else {
+            visit(j);
+          }
+        }
+      }
+    }
+    if (members.size() - begin >= min_points) {
+      std::sort(members.begin() + static_cast<std::ptrdiff_t>(begin), members.end());
+      starts.push_back(static_cast<int>(members.size()));
+    } else {
+      members.resize(begin);
+    }
+  }
 }
 
 }  // namespace topex::detail

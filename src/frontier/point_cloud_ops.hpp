@@ -1,7 +1,8 @@
 #pragma once
 // The frontier module's only contact with PCL (kept out of the public headers): voxel-grid
-// down-sampling and Euclidean clustering of plain Eigen point lists.
+// down-sampling and Euclidean clustering of plain Eigen point lists, as PCL does them.
 
+#include "topex/frontier/der_set.hpp"
 #include "topex/frontier/frontier_points.hpp"
 
 #include <Eigen/Core>
@@ -20,11 +21,14 @@ std::vector<Eigen::Vector3d> voxelDownsample(std::span<const Eigen::Vector3d> po
 void voxelDownsample(std::span<const Eigen::Vector3d> points, double leaf,
                      VoxelDownsampleScratch& scratch, std::vector<Eigen::Vector3d>& out);
 
-// Alg. 1, line 1 (EuclideanDistanceCluster, pcl::EuclideanClusterExtraction on a k-d tree).
-// Each cluster lists indices into `points` in ascending order; clusters are ordered by their
-// smallest index, i.e. by where they first appear in the input. Clusters with fewer than
-// `min_size` points are dropped. Precondition: all points finite.
-std::vector<std::vector<int>> euclideanClusters(std::span<const Eigen::Vector3d> points,
-                                                double tolerance, int min_size);
+// Alg. 1, line 1 (EuclideanDistanceCluster), written into `scratch.members` / `scratch.starts`
+// (previous contents replaced): the clusters pcl::EuclideanClusterExtraction finds on a
+// pcl::search::KdTree of the points in single precision, found instead on a grid of cells held
+// in `scratch`, so that once it has held this many points nothing is allocated. Each cluster
+// lists indices into `points` in ascending order; clusters are ordered by their smallest index,
+// i.e. by where they first appear in the input. Clusters with fewer than `min_size` points are
+// dropped. Precondition: all points finite, and finite in single precision.
+void euclideanClusters(std::span<const Eigen::Vector3d> points, double tolerance, int min_size,
+                       EuclideanClusterScratch& scratch);
 
 }  // namespace topex::detail

@@ -1,6 +1,7 @@
 #include "topex/planning/der_tracker.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace topex {
 
@@ -17,6 +18,14 @@ void DerTracker::addScan(const Scan& scan) {
 
 DerUpdate DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const OccupancyMap& map) {
   DerUpdate out;
+  update(std::move(polyhedron), map, out);
+  return out;
+}
+
+void DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const OccupancyMap& map,
+                        DerUpdate& out) {
+  out.coverage_index = -1;
+  out.changed.clear();
   if (polyhedron) {
     out.changed = ders_.pruneCovered(*polyhedron).changed;
     out.coverage_index = coverage_.add(std::move(*polyhedron));
@@ -28,12 +37,12 @@ DerUpdate DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const O
   }
   buffer_.clear();
   if (hasCoverage()) {
-    const std::vector<int> updated = ders_.update(kept_, map, coverage_);  // Alg. 1
-    out.changed.insert(out.changed.end(), updated.begin(), updated.end());
+    // Alg. 1, on the tracker's scratch: a period that creates no region allocates nothing.
+    ders_.update(kept_, map, coverage_, der_scratch_, updated_);
+    out.changed.insert(out.changed.end(), updated_.begin(), updated_.end());
   }
   std::sort(out.changed.begin(), out.changed.end());
   out.changed.erase(std::unique(out.changed.begin(), out.changed.end()), out.changed.end());
-  return out;
 }
 
 void DerTracker::restore(PolyhedronSet coverage, DerSet ders) {

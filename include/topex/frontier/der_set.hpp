@@ -2,14 +2,18 @@
 // Distinctive exploration regions (DERs) and Algorithm 1: frontier points clustered, hulled and
 // merged into existing regions that they share mutual visibility with.
 
+#include "topex/frontier/frontier_points.hpp"
 #include "topex/geometry/convex_polyhedron.hpp"
 #include "topex/geometry/polyhedron_set.hpp"
 #include "topex/mapping/occupancy_map.hpp"
 
 #include <Eigen/Core>
 
+#include <cstddef>
+#include <cstdint>
 #include <map>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace topex {
@@ -34,6 +38,54 @@ struct Der {
   ConvexPolyhedron polyhedron;
 };
 
+// Working storage of Alg. 1's Euclidean clustering: the points on a grid of cells about one
+// tolerance wide, sorted by cell, and the breadth-first search's queue, which is left holding
+// the clusters. Kept by its owner between calls, so that once it has held the largest input a
+// call allocates nothing.
+struct EuclideanClusterScratch {
+  struct Entry {  // a point's grid cell and its index
+    std::int64_t x = 0, y = 0, z = 0;
+    int point = 0;
+  };
+  struct Cell {
+    std::int64_t x = 0, y = 0, z = 0;
+    int first = 0, last = 0;  // its points: entries[first, last)
+  };
+  std::vector<Eigen::Vector3f> cloud;  // the points in single precision, as PCL's k-d tree has them
+  std::vector<Entry> entries;          // sorted by cell, then by point
+  std::vector<Cell> cells;             // the occupied cells, sorted
+  std::vector<int> cell_of_point;
+  std::vector<int> neighbor_cells;     // occupied cells around cell c (c included):
+  std::vector<int> neighbor_starts;    //   neighbor_cells[neighbor_starts[c], neighbor_starts[c + 1])
+  std::vector<unsigned char> processed;
+  // The result: cluster k is members[starts[k], starts[k + 1]).
+  std::vector<int> members;
+  std::vector<int> starts;
+
+  std::size_t clusters() const { return starts.empty() ? 0 : starts.size() - 1; }
+  std::span<const int> cluster(std::size_t k) const {
+    return std::span<const int>(members).subspan(
+        static_cast<std::size_t>(starts[k]), static_cast<std::size_t>(starts[k + 1] - starts[k]));
+  }
+};
+
+// Working storage of DerSet::update, for the overload that allocates nothing once grown. Kept
+// outside the DerSet, which is copied for other threads to read.
+struct DerScratch {
+  std::vector<Eigen::Vector3d> points;  // the finite frontier points
+  EuclideanClusterScratch clustering;
+  std::vector<Eigen::Vector3d> cluster_points;
+  ConvexPolyhedron hull;                // the cluster's, Alg. 1 line 4
+  std::vector<std::pair<double, int>> nearby;
+  std::vector<int> touching;
+  std::vector<Eigen::Vector3d> added;   // a merge's new points
+  std::vector<Eigen::Vector3d> merged;  // a merge's union of points, then down-sampled
+  std::vector<Eigen::Vector3d> reduced;
+  ConvexPolyhedron merged_hull;
+  VoxelDownsampleScratch voxel;
+  HullScratch qhull;
+};
+
 class DerSet {
  public:
   explicit DerSet(const DerParams& params = {});
@@ -44,6 +96,12 @@ class DerSet {
   // regions created or changed.
   std::vector<int> update(std::span<const Eigen::Vector3d> frontier_points,
                           const OccupancyMap& map, const PolyhedronSet& coverage);
+  // The same, bit for bit, with the working vectors taken from `scratch` and the ids written
+  // into `touched` (its previous contents replaced). Once the scratch, `touched` and the
+  // regions' own vectors have held a period this large, a period that creates no region
+  // allocates nothing (a region absorbed by a merge is freed).
+  void update(std::span<const Eigen::Vector3d> frontier_points, const OccupancyMap& map,
+              const PolyhedronSet& coverage, DerScratch& scratch, std::vector<int>& touched);
 
   // Removes points that `coverage` now contains; drops regions whose centroid it contains or
   // that keep too few points, and re-hulls the rest. Returns {removed ids, changed ids}.

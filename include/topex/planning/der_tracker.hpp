@@ -31,6 +31,10 @@ class DerTracker {
   // Adds `polyhedron` (if any) to the coverage set, prunes what it covers, and clusters the
   // waiting frontier points into the regions.
   DerUpdate update(std::optional<ConvexPolyhedron> polyhedron, const OccupancyMap& map);
+  // The same, written into `out` (its previous contents replaced), so that a caller that keeps
+  // `out` keeps the capacity of its list of changed regions.
+  void update(std::optional<ConvexPolyhedron> polyhedron, const OccupancyMap& map,
+              DerUpdate& out);
 
   const PolyhedronSet& coverage() const { return coverage_; }
   const DerSet& ders() const { return ders_; }
@@ -49,6 +53,8 @@ class DerTracker {
   std::vector<Eigen::Vector3d> kept_;    // scratch: the buffer's points still uncovered
   FrontierScratch frontier_scratch_;     // addScan's working vectors, kept between scans
   std::vector<Eigen::Vector3d> fresh_;   // scratch: one scan's frontier points
+  DerScratch der_scratch_;               // update's working vectors, kept between periods
+  std::vector<int> updated_;             // scratch: the regions Alg. 1 created or changed
 };
 
 }  // namespace topex
