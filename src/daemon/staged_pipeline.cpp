@@ -28,6 +28,7 @@ void thin(std::vector<Eigen::Vector3d>& points, int stride) {
 // The chain's edges carry one message per planning period: a few suffice, and a full edge
 // drops its oldest, counted.
 constexpr std::size_t kPeriodRing = 4;
+constexpr std::size_t kGraphRing = 2;
 // Scans wait here while the DER stage runs a period's Alg. 1: room for most of a second.
 constexpr std::size_t kDerScanRing = 8;
 constexpr std::size_t kEditRing = 256;
@@ -60,7 +61,7 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       periods_(kPeriodRing, rt::OverflowPolicy::DropOldest),
       coverage_(kPeriodRing, rt::OverflowPolicy::DropOldest),
       regions_(kPeriodRing, rt::OverflowPolicy::DropOldest),
-      graphs_(2, rt::OverflowPolicy::KeepLatest),
+      graphs_(kGraphRing, rt::OverflowPolicy::KeepLatest),
       poses_(2, rt::OverflowPolicy::KeepLatest),
       edits_(kEditRing, rt::OverflowPolicy::Reject),
       plans_(config),
@@ -69,7 +70,11 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       map_snapshots_(explorer.map),
       sampler_(explorer.coverage, explorer.coverage_spacing, config.degrade_rays),
       ders_(explorer.frontier, explorer.der),
+      // Every slot of the ring to the next stage, the one that stage works on, a checkpoint's
+      // and the one to fill.
+      der_snapshots_(kPeriodRing + 3, DerSet(explorer.der)),
       graph_(explorer.graph, explorer.track_spacing),
+      graph_snapshots_(kGraphRing + 3, TopologicalGraph{}),
       planner_(explorer) {
   map_snapshots_.attach(map_);
 }
@@ -220,7 +225,12 @@ bool StagedPipeline::derStep() {
     if (der_period_.changes.coverage_index >= 0) {
       der_period_.polyhedron = ders_.coverage()[der_period_.changes.coverage_index];
     }
-    der_period_.ders = std::make_shared<const DerSet>(ders_.ders());
+    if (std::shared_ptr<DerSet> buffer = der_snapshots_.takeFree()) {
+      buffer->assign(ders_.ders());
+      der_period_.ders = std::move(buffer);
+    } else {
+      der_period_.ders = std::make_shared<const DerSet>(ders_.ders());
+    }
     der_period_.has_coverage = ders_.hasCoverage();
     if (der_period_.checkpoint) der_period_.checkpoint->ders = der_period_.ders;
     const rt::TimePoint stamp = der_period_.stamp;
@@ -257,7 +267,13 @@ bool StagedPipeline::graphStep() {
   GraphMessage out;
   // In steady state the update leaves the graph as it was: the last copy goes again.
   if (!published_graph_ || !(*published_graph_ == graph_.graph())) {
-    published_graph_ = std::make_shared<const TopologicalGraph>(graph_.graph());
+    published_graph_.reset();  // its buffer may be the free one
+    if (std::shared_ptr<TopologicalGraph> buffer = graph_snapshots_.takeFree()) {
+      buffer->assign(graph_.graph());
+      published_graph_ = std::move(buffer);
+    } else {
+      published_graph_ = std::make_shared<const TopologicalGraph>(graph_.graph());
+    }
   }
   out.graph = published_graph_;
   out.current_node = graph_.currentNode();

@@ -1,5 +1,7 @@
 #include "topex/frontier/der_set.hpp"
 
+#include "topex/common/map_assign.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -281,6 +283,12 @@ void DerSet::restore(std::vector<Der> regions, int next_id) {
   }
   regions_ = std::move(restored);
   next_id_ = next_id;
+}
+
+void DerSet::assign(const DerSet& other) {
+  params_ = other.params_;
+  next_id_ = other.next_id_;
+  assignKeepingNodes(regions_, other.regions_, [](Der& to, const Der& from) { to = from; });
 }
 
 }  // namespace topex

@@ -1,5 +1,7 @@
 #include "topex/graph/topological_graph.hpp"
 
+#include "topex/common/map_assign.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -181,6 +183,17 @@ int TopologicalGraph::numNodes(NodeKind kind) const {
     if (n.kind == kind) ++count;
   }
   return count;
+}
+
+void TopologicalGraph::assign(const TopologicalGraph& other) {
+  const auto copy = [](auto& to, const auto& from) { to = from; };
+  assignKeepingNodes(nodes_, other.nodes_, copy);
+  assignKeepingNodes(adjacency_, other.adjacency_,
+                     [&](std::map<int, GraphEdge>& to, const std::map<int, GraphEdge>& from) {
+                       assignKeepingNodes(to, from, copy);
+                     });
+  assignKeepingNodes(frontier_of_der_, other.frontier_of_der_, copy);
+  next_id_ = other.next_id_;
 }
 
 }  // namespace topex

@@ -247,5 +247,42 @@ TEST(DerScratch, SteadyPeriodAllocatesNothing) {
   expectSameRegions(plain, ders);
 }
 
+TEST(DerSetAssign, ASnapshotOfTheSameRegionsIsRefreshedWithoutAllocating) {
+  const OccupancyMap map = test::mapWithWall(test::kWallX);
+  const PolyhedronSet coverage = test::coverageBetweenG1AndG4();
+  DerSet live;
+  DerScratch scratch;
+  std::vector<int> touched;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    live.update(periodFrontier(seed), map, coverage, scratch, touched);
+  }
+  DerSet snapshot;
+  snapshot.assign(live);  // new regions: allocates
+  expectSameRegions(live, snapshot);
+  EXPECT_EQ(snapshot.nextId(), live.nextId());
+  // Periods of re-observation change the regions' points, not their ids.
+  for (unsigned seed = 4; seed <= 6; ++seed) {
+    live.update(periodFrontier(seed), map, coverage, scratch, touched);
+    snapshot.assign(live);  // the vectors grow to this period's sizes
+    live.update(periodFrontier(seed), map, coverage, scratch, touched);
+    const rt::alloc_counter::Scope scope;
+    snapshot.assign(live);
+    EXPECT_EQ(scope.allocations(), 0u) << "period " << seed;
+    expectSameRegions(live, snapshot);
+  }
+  // A region gone from the live set goes from the snapshot too.
+  const int gone = live.regions().begin()->first;
+  live.restore([&] {
+    std::vector<Der> kept;
+    for (const auto& [id, region] : live.regions()) {
+      if (id != gone) kept.push_back(region);
+    }
+    return kept;
+  }(), live.nextId());
+  snapshot.assign(live);
+  EXPECT_EQ(snapshot.find(gone), nullptr);
+  expectSameRegions(live, snapshot);
+}
+
 }  // namespace
 }  // namespace topex

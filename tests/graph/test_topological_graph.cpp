@@ -135,6 +135,40 @@ TEST(TopologicalGraph, MutableNodeEditsInPlace) {
   EXPECT_EQ(g.mutableNode(99), nullptr);
 }
 
+TEST(TopologicalGraph, AssignCopiesAndKeepsTheStorageOfWhatBothGraphsHave) {
+  TopologicalGraph live;
+  const int a = live.addCoverageNode(V(0, 0, 0), 0);
+  const int f = live.addFrontierNode(3, V(0, 4, 0), 2.0);
+  const int g = live.addFrontierNode(4, V(4, 0, 0), 1.0);
+  live.addEdge(a, f, 4.0, {V(0, 0, 0), V(0, 2, 0), V(0, 4, 0)});
+  live.addEdge(a, g, 4.0, {V(0, 0, 0), V(4, 0, 0)});
+  TopologicalGraph snapshot;
+  snapshot.assign(live);
+  EXPECT_TRUE(snapshot == live);
+  const GraphNode* node_before = snapshot.node(a);
+  const Eigen::Vector3d* path_before = snapshot.edge(a, f)->path.data();
+  (void)path_before;
+
+  // The live graph moves on: a waypoint moves, a region goes, another comes.
+  live.addEdge(a, f, 4.1, {V(0, 0, 0), V(0.1, 2, 0), V(0, 4, 0)});
+  live.removeNode(g);
+  const int h = live.addFrontierNode(5, V(-4, 0, 0), 3.0);
+  live.addEdge(a, h, 4.0, {V(0, 0, 0), V(-4, 0, 0)});
+  live.mutableNode(a)->polyhedra.push_back(1);
+  snapshot.assign(live);
+  EXPECT_TRUE(snapshot == live);
+  EXPECT_EQ(snapshot.node(a), node_before) << "the node both have kept its map node";
+  EXPECT_EQ(snapshot.node(g), nullptr);
+  EXPECT_EQ(snapshot.frontierNodeOfDer(5), h);
+  EXPECT_FALSE(snapshot.frontierNodeOfDer(4));
+  EXPECT_EQ(snapshot.nextId(), live.nextId());
+  // Assigned into an emptier graph and back: still equal both ways.
+  TopologicalGraph empty;
+  snapshot.assign(empty);
+  EXPECT_TRUE(snapshot == empty);
+  EXPECT_EQ(snapshot.numNodes(NodeKind::Coverage), 0);
+}
+
 TEST(TopologicalGraph, EqualityIsNodesEdgesPathsAndTheNextId) {
   const auto build = [] {
     TopologicalGraph g;

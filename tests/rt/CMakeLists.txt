@@ -11,6 +11,7 @@ topex_add_test(test_rt
     test_clock_doorbell.cpp
     test_stage_thread.cpp
     test_deadline_monitor.cpp
+    test_snapshot_pool.cpp
   DEPS topex_rt Threads::Threads)
 
 # Zero-allocation checks: replaces global operator new/delete in this executable only.

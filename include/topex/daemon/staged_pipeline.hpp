@@ -21,6 +21,7 @@
 #include "topex_rt/deadline_monitor.hpp"
 #include "topex_rt/doorbell.hpp"
 #include "topex_rt/overflow_policy.hpp"
+#include "topex_rt/snapshot_pool.hpp"
 #include "topex_rt/stage_thread.hpp"
 
 #include <array>
@@ -102,6 +103,12 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   std::uint64_t snapshots() const { return snapshots_.load(); }
   // How they were made: cells copied, nodes created, deep copies (any thread).
   MapSnapshotStats mapSnapshotStats() const { return map_snapshots_.stats(); }
+  // After stop(): the region sets and graphs handed on in a reused buffer, and those copied
+  // anew because every buffer was still held.
+  std::uint64_t regionSnapshotsReused() const { return der_snapshots_.taken(); }
+  std::uint64_t regionSnapshotsCopied() const { return der_snapshots_.noneFree(); }
+  std::uint64_t graphSnapshotsReused() const { return graph_snapshots_.taken(); }
+  std::uint64_t graphSnapshotsCopied() const { return graph_snapshots_.noneFree(); }
 
  private:
   bool ingestStep();
@@ -159,6 +166,7 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   ScanMessage der_scan_;
   PeriodMessage der_period_;
   bool der_degraded_ = false;
+  rt::SnapshotPool<DerSet> der_snapshots_;  // the region sets handed to the graph stage
   // Graph stage only.
   GraphMaintainer graph_;
   PolyhedronSet coverage_replica_;
@@ -166,6 +174,7 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   std::uint64_t edits_applied_ = 0;
   bool relink_requested_ = false;
   std::shared_ptr<const TopologicalGraph> published_graph_;  // the last graph sent on
+  rt::SnapshotPool<TopologicalGraph> graph_snapshots_;     // the graphs handed to planning
   // Planning stage only.
   GoalPlanner planner_;
   GraphReplica replica_;

@@ -124,6 +124,9 @@ class DerSet {
   // Replaces the regions with `regions` (a checkpoint's, ids as they were) and the next id with
   // `next_id`. Throws std::invalid_argument on a duplicate id or one not below next_id.
   void restore(std::vector<Der> regions, int next_id);
+  // Becomes a copy of `other`, keeping this set's storage for the regions both have (their map
+  // nodes and vectors), so refreshing a snapshot of an unchanged set of ids allocates nothing.
+  void assign(const DerSet& other);
 
  private:
   DerParams params_;

@@ -70,6 +70,10 @@ class TopologicalGraph {
   // The same nodes, edges (paths point for point) and next id: a stage that publishes copies of
   // the graph sends the last one again when nothing changed, instead of copying it.
   friend bool operator==(const TopologicalGraph&, const TopologicalGraph&) = default;
+  // Becomes a copy of `other`, keeping this graph's storage (map nodes, paths) for the nodes and
+  // edges both have, so refreshing a snapshot of a graph whose ids did not change allocates
+  // nothing.
+  void assign(const TopologicalGraph& other);
 
  private:
   std::map<int, GraphNode> nodes_;
