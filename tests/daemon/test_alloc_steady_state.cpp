@@ -226,10 +226,22 @@ TEST(AllocSteadyState, StagedPipelineStageThreadsAllocateNothing) {
   d.stop();
   ASSERT_GT(d.scansInWindow(), static_cast<std::uint64_t>(5 * window)) << "scans flowed";
   EXPECT_LT(d.sim().stats().distance_m, 0.5) << "held: the map must stop growing";
-  expectAllocationFree(figures, {"topex-sim", "topex-fc"});
+  expectAllocationFree(figures, {"topex-sim", "topex-ingest", "topex-poly", "topex-fc"});
   const PipelineStats s = d.pipeline().stats();
   EXPECT_EQ(s.point_buffer_misses, 0u) << "every scan's points in a recycled buffer";
   EXPECT_GT(s.point_buffer_takes, 0u);
+  // The snapshots went down the chain in reused buffers, none copied for want of one.
+  const StagedPipeline& p = *d.staged();
+  EXPECT_EQ(p.mapSnapshotStats().copies_no_buffer, 0u);
+  EXPECT_GT(p.regionSnapshotsReused(), 10u);
+  EXPECT_EQ(p.regionSnapshotsCopied(), 0u);
+  EXPECT_GT(p.graphSnapshotsReused(), 0u);
+  EXPECT_EQ(p.graphSnapshotsCopied(), 0u);
+  std::printf("  region sets: %llu in reused buffers, %llu copied; graphs: %llu reused, %llu copied\n",
+              static_cast<unsigned long long>(p.regionSnapshotsReused()),
+              static_cast<unsigned long long>(p.regionSnapshotsCopied()),
+              static_cast<unsigned long long>(p.graphSnapshotsReused()),
+              static_cast<unsigned long long>(p.graphSnapshotsCopied()));
 }
 
 TEST(AllocSteadyState, SerialPipelineStageThreadsAllocateNothing) {
