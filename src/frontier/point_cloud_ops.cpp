@@ -16,6 +16,15 @@
 namespace topex::detail {
 namespace {
 
+// The points in float, as PCL's PointXYZ holds them, into `cloud` (previous contents replaced).
+void toFloats(std::span<const Eigen::Vector3d> points, std::vector<Eigen::Vector3f>& cloud) {
+  cloud.clear();
+  for (const Eigen::Vector3d& p : points) {
+    cloud.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                       static_cast<float>(p.z()));
+  }
+}
+
 pcl::PointCloud<pcl::PointXYZ>::Ptr toCloud(std::span<const Eigen::Vector3d> points) {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->reserve(points.size());
@@ -58,11 +67,7 @@ void voxelDownsample(std::span<const Eigen::Vector3d> points, double leaf,
   // Step for step pcl::VoxelGrid<pcl::PointXYZ>::applyFilter (PCL 1.13, dense input, no field
   // filter, no minimum count per voxel, all data down-sampled), in the same float arithmetic.
   std::vector<Eigen::Vector3f>& cloud = scratch.cloud;
-  cloud.clear();
-  for (const Eigen::Vector3d& p : points) {
-    cloud.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                       static_cast<float>(p.z()));
-  }
+  toFloats(points, cloud);
   const float inv = 1.0f / static_cast<float>(leaf);  // setLeafSize: 1 / leaf, multiplied after
 
   Eigen::Vector3f min_p = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
@@ -171,11 +176,7 @@ void euclideanClusters(std::span<const Eigen::Vector3d> points, double tolerance
     return;
   }
   std::vector<Eigen::Vector3f>& cloud = scratch.cloud;
-  cloud.clear();
-  for (const Eigen::Vector3d& p : points) {
-    cloud.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                       static_cast<float>(p.z()));
-  }
+  toFloats(points, cloud);
   const int n = static_cast<int>(cloud.size());
 
   // The search radius as it reaches FLANN: EuclideanClusterExtraction passes the tolerance as a
