@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The test suite as CI runs it: sets up if needed and builds, then a ThreadSanitizer pass (rt/
-# and the pipelines), an AddressSanitizer + UBSan pass (every parser, the config loader, rt/),
-# a fuzz smoke of every libFuzzer target on its seed corpus, and last the whole suite, whose
+# and the pipelines), an AddressSanitizer + UBSan pass (the wire parsers, the operator controls,
+# rt/), a fuzz smoke of every libFuzzer target on its seed corpus, and last the whole suite, whose
 # ctest summary is the closing line. Non-zero exit when any part failed.
 #
 #   tools/test.sh                                everything (what .ci/run runs)
 #   tools/test.sh --sanitize thread              only the ThreadSanitizer pass
 #   tools/test.sh --sanitize address,undefined   only the AddressSanitizer + UBSan pass, with
-#                                                the pipelines and the daemon config as well
+#                                                the config loaders and the pipelines as well
 #   tools/test.sh --fast                         only the plain suite
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,11 +44,14 @@ tsan_targets=(test_rt test_daemon_staged_pipeline test_daemon_serial_pipeline
 asan_targets=(test_rt test_mavlink_codec test_mavlink_datagram_parser test_mavlink_vectors
   test_mavlink_signing test_mavlink_signing_key test_sensors_vlp16_packet test_sensors_vlp16_assembler
   test_sensors_scan_protocol test_fc_link test_fc_link_guards test_fc_udp test_fc_ned_enu
-  test_config test_daemon_operator_control test_daemon_control_socket)
-# The pipelines and the daemon's config pull in the whole core (PCL included): the explicit
-# --sanitize address,undefined adds them; the full run leaves them to the thread pass.
-asan_more_targets=(test_daemon_config test_daemon_graph_replica test_daemon_staged_pipeline
-  test_daemon_serial_pipeline test_explorer_state test_daemon_pipeline_checkpoint)
+  test_daemon_operator_control test_daemon_control_socket)
+# The pipelines and both config loaders pull in the whole core (PCL included), which took the
+# full run's AddressSanitizer pass from about 5 to 11 minutes: the explicit --sanitize
+# address,undefined adds them; the full run leaves the pipelines to the thread pass and the
+# config loader to the fuzz smoke (fuzz_config, under ASan and UBSan).
+asan_more_targets=(test_config test_daemon_config test_daemon_graph_replica
+  test_daemon_staged_pipeline test_daemon_serial_pipeline test_explorer_state
+  test_daemon_pipeline_checkpoint)
 
 export TSAN_OPTIONS="suppressions=$PWD/tools/tsan.supp halt_on_error=1 ${TSAN_OPTIONS:-}"
 export ASAN_OPTIONS="detect_leaks=1 ${ASAN_OPTIONS:-}"
