@@ -3,12 +3,8 @@
 // but for node's len-0 all-zero payloads, to the same bytes. Skips without node or node_modules.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -17,6 +13,7 @@
 
 #include "hex.hpp"
 #include "message_json.hpp"
+#include "node_script.hpp"
 #include "topex/mavlink/codec.hpp"
 #include "topex/mavlink/datagram_parser.hpp"
 #include "topex/mavlink/enums.hpp"
@@ -25,12 +22,10 @@
 namespace topex::mavlink {
 namespace {
 
-namespace fs = std::filesystem;
 using test::fieldsOf;
 using test::fromHex;
 using test::toHex;
 
-const fs::path kPeerDir = fs::path(TOPEX_SOURCE_DIR) / "tools" / "mavlink_peer";
 
 // One message as both sides should see it.
 struct Case {
@@ -141,38 +136,13 @@ std::vector<Case> allCases() {
 class NodePeer : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string node = TOPEX_NODE_EXECUTABLE;
-    if (node.empty() || !fs::exists(node)) {
-      GTEST_SKIP() << "node not found (install nodejs: tools/setup.sh does); cross-check skipped";
-    }
-    if (!fs::exists(kPeerDir / "node_modules" / "node-mavlink")) {
-      GTEST_SKIP() << "node-mavlink not installed in " << kPeerDir
-                   << " (run tools/setup.sh, or npm ci there); cross-check skipped";
-    }
+    if (const auto why = node_script::missing()) GTEST_SKIP() << *why;
   }
 
   // Feeds lines to `node peer.js <mode>` and returns its answer lines.
   static std::vector<std::string> runPeer(const std::string& mode,
                                           const std::vector<std::string>& lines) {
-    const fs::path dir = fs::path(::testing::TempDir()) /
-                         ("topex_mavlink_peer_" + std::to_string(::getpid()) + "_" + mode);
-    fs::create_directories(dir);
-    const fs::path in = dir / "in.txt";
-    const fs::path out = dir / "out.txt";
-    {
-      std::ofstream f(in);
-      for (const auto& l : lines) f << l << '\n';
-    }
-    const std::string cmd = "'" + std::string(TOPEX_NODE_EXECUTABLE) + "' '" +
-                            (kPeerDir / "peer.js").string() + "' " + mode + " < '" + in.string() +
-                            "' > '" + out.string() + "'";
-    const int rc = std::system(cmd.c_str());
-    EXPECT_EQ(rc, 0) << cmd;
-    std::vector<std::string> answers;
-    std::ifstream f(out);
-    for (std::string l; std::getline(f, l);) answers.push_back(l);
-    fs::remove_all(dir);
-    return answers;
+    return node_script::run("peer.js", mode, lines);
   }
 };
 

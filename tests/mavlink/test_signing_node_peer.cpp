@@ -2,68 +2,33 @@
 // signs the same bytes we do and accepts ours, and each side catches the other's tampering.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "node_script.hpp"
 #include "signing_fixtures.hpp"
 #include "topex/mavlink/datagram_parser.hpp"
 
 namespace topex::mavlink {
 namespace {
 
-namespace fs = std::filesystem;
 using namespace signing_test;
 
 // ---------------------------------------------------------------------------------------------
 // Cross-check with node-mavlink (tools/mavlink_peer/sign.js); skips without node or node_modules.
 
-const fs::path kPeerDir = fs::path(TOPEX_SOURCE_DIR) / "tools" / "mavlink_peer";
-
 class NodeSigning : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string node = TOPEX_NODE_EXECUTABLE;
-    if (node.empty() || !fs::exists(node)) {
-      GTEST_SKIP() << "node not found (install nodejs: tools/setup.sh does); cross-check skipped";
-    }
-    if (!fs::exists(kPeerDir / "node_modules" / "node-mavlink")) {
-      GTEST_SKIP() << "node-mavlink not installed in " << kPeerDir
-                   << " (run tools/setup.sh, or npm ci there); cross-check skipped";
-    }
+    if (const auto why = node_script::missing()) GTEST_SKIP() << *why;
   }
 
+  // Feeds lines to `node sign.js <mode> <key>` and returns its answer lines.
   static std::vector<std::string> runSign(const std::string& mode,
                                           const std::vector<std::string>& lines) {
-    const fs::path dir = fs::path(::testing::TempDir()) /
-                         ("topex_mavlink_sign_" + std::to_string(::getpid()) + "_" + mode);
-    fs::create_directories(dir);
-    const fs::path in = dir / "in.txt";
-    const fs::path out = dir / "out.txt";
-    {
-      std::ofstream f(in);
-      for (const auto& l : lines) f << l << '\n';
-    }
-    // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "'" + std::string here.
-    std::string cmd;
-    for (const std::string& part :
-         {std::string("'"), std::string(TOPEX_NODE_EXECUTABLE), std::string("' '"),
-          (kPeerDir / "sign.js").string(), std::string("' "), mode, std::string(" "), kKeyHex,
-          std::string(" < '"), in.string(), std::string("' > '"), out.string(), std::string("'")}) {
-      cmd += part;
-    }
-    const int rc = std::system(cmd.c_str());
-    EXPECT_EQ(rc, 0) << cmd;
-    std::vector<std::string> answers;
-    std::ifstream f(out);
-    for (std::string l; std::getline(f, l);) answers.push_back(l);
-    fs::remove_all(dir);
-    return answers;
+    return node_script::run("sign.js", mode + " " + kKeyHex, lines);
   }
 };
 
