@@ -33,16 +33,20 @@ struct RunRow {
   double planner_ms_p50 = 0.0;
   double planner_ms_p99 = 0.0;
   double planner_ms_max = 0.0;
+  // Absent in a results.csv written before the column existed.
+  std::optional<double> efficiency_active_m3s;
 };
 
 RunRow makeRunRow(const RunInfo& info, const MissionResult& result);
 
 // results.csv: a header line, then one line per row; empty fields for absent times.
 std::string resultsCsv(const std::vector<RunRow>& rows);
-// Parses what resultsCsv wrote. Throws std::runtime_error naming the line on malformed input.
+// Parses what resultsCsv wrote, and the older files without the last column
+// (efficiency_active_m3s). Throws std::runtime_error naming the line on malformed input.
 std::vector<RunRow> parseResultsCsv(const std::string& text);
 
-// report.md: per world, per planner the medians over seeds of efficiency, time to 90 %,
+// report.md: per world, per planner the medians over seeds of efficiency (whole run and active
+// exploration, each with its ratio to gbplanner's), time to 90 %,
 // coverage, distance, average speed / max_speed, collisions (total), planner step p50/p99, and
 // the ratios of each planner's median efficiency to gbplanner's and of its median time to 90 %
 // to the oracle's (where those planners ran).

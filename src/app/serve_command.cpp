@@ -54,6 +54,8 @@ MissionResult finish(std::vector<TimelineRow> timeline, std::vector<TrajectoryRo
     r.max_speed_ms = std::max(r.max_speed_ms, row.speed);
   }
   r.efficiency_m3s = explorationEfficiency(timeline);
+  r.efficiency_active_m3s = activeExplorationEfficiency(timeline);
+  r.active_time_s = activeExplorationEnd(timeline);
   r.distance_m = vehicle.distanceFlown();
   r.avg_speed_ms = t > 0.0 ? r.distance_m / t : 0.0;
   r.collisions = static_cast<int>(collisions.size());
@@ -229,7 +231,7 @@ int runServe(const SimOptions& o) {
   const hil::AutopilotEmulatorCounters& c = autopilot.counters();
   fmt::print("\n{} on {}: {} after {:.0f} s\n"
              "  coverage {:.1f} % of {:.0f} m³ reachable; explored {:.0f} m³\n"
-             "  time to 50 %: {}   time to 90 %: {}   efficiency {:.2f} m³/s\n"
+             "  time to 50 %: {}   time to 90 %: {}   efficiency {:.2f} m³/s ({:.2f} over the first {:.0f} s)\n"
              "  flew {:.0f} m, average speed {:.2f} m/s, collisions {}\n"
              "  sent {} VLP-16 packets ({} rotations), {} heartbeats, {} poses; received {} "
              "setpoints ({} ignored), {} heartbeats and {} status texts from the daemon; {} send "
@@ -239,7 +241,7 @@ int runServe(const SimOptions& o) {
              100.0 * result.coverage, result.reachable_volume_m3, result.explored_volume_m3,
              result.time_to_50_s ? fmt::format("{:.0f} s", *result.time_to_50_s) : "not reached",
              result.time_to_90_s ? fmt::format("{:.0f} s", *result.time_to_90_s) : "not reached",
-             result.efficiency_m3s, result.distance_m, result.avg_speed_ms, result.collisions,
+             result.efficiency_m3s, result.efficiency_active_m3s, result.active_time_s, result.distance_m, result.avg_speed_ms, result.collisions,
              lidar.packets(), lidar.rotations(), c.heartbeats_out, c.poses_out, c.setpoints,
              c.setpoints_ignored, c.companion_heartbeats, c.status_texts, send_errors,
              std::filesystem::absolute(out).string());

@@ -168,7 +168,7 @@ int runSim(const SimOptions& o) {
   fmt::print(
       "\n{} on {} (seed {}): {} after {:.0f} s simulated ({:.1f} s wall, {:.0f}x real time)\n"
       "  coverage {:.1f} % of {:.0f} m³ reachable; explored {:.0f} m³, detected {:.0f} m³\n"
-      "  time to 50 %: {}   time to 90 %: {}   efficiency {:.2f} m³/s\n"
+      "  time to 50 %: {}   time to 90 %: {}   efficiency {:.2f} m³/s ({:.2f} over the first {:.0f} s)\n"
       "  flew {:.0f} m, average speed {:.2f} m/s ({:.0f} % of max), collisions {}\n"
       "  planner step p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms\n"
       "  run folder: {}\n",
@@ -177,7 +177,7 @@ int runSim(const SimOptions& o) {
       result.reachable_volume_m3, result.explored_volume_m3, result.detected_volume_m3,
       result.time_to_50_s ? fmt::format("{:.0f} s", *result.time_to_50_s) : "not reached",
       result.time_to_90_s ? fmt::format("{:.0f} s", *result.time_to_90_s) : "not reached",
-      result.efficiency_m3s, result.distance_m, result.avg_speed_ms,
+      result.efficiency_m3s, result.efficiency_active_m3s, result.active_time_s, result.distance_m, result.avg_speed_ms,
       100.0 * result.avg_speed_ms / config.vehicle.max_speed, result.collisions,
       result.planner_ms_p50, result.planner_ms_p99, result.planner_ms_max,
       std::filesystem::absolute(out).string());

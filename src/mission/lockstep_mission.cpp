@@ -17,17 +17,40 @@ double percentile(std::vector<double> values, double q) {
   return values[lo] + (values[hi] - values[lo]) * (rank - static_cast<double>(lo));
 }
 
-}  // namespace
-
-double explorationEfficiency(const std::vector<TimelineRow>& timeline) {
-  if (timeline.size() < 2) return 0.0;
+double medianRate(const std::vector<TimelineRow>& timeline, size_t rows) {
+  if (rows < 2) return 0.0;
   std::vector<double> rates;
-  rates.reserve(timeline.size() - 1);
-  for (size_t i = 1; i < timeline.size(); ++i) {
+  rates.reserve(rows - 1);
+  for (size_t i = 1; i < rows; ++i) {
     const double dt = timeline[i].t - timeline[i - 1].t;
     if (dt > 0.0) rates.push_back((timeline[i].explored_m3 - timeline[i - 1].explored_m3) / dt);
   }
   return percentile(std::move(rates), 0.5);
+}
+
+// Index of the first row holding `fraction` of the final explored volume.
+size_t activeEndRow(const std::vector<TimelineRow>& timeline, double fraction) {
+  const double target = fraction * timeline.back().explored_m3;
+  for (size_t i = 0; i < timeline.size(); ++i) {
+    if (timeline[i].explored_m3 >= target) return i;
+  }
+  return timeline.size() - 1;
+}
+
+}  // namespace
+
+double explorationEfficiency(const std::vector<TimelineRow>& timeline) {
+  return medianRate(timeline, timeline.size());
+}
+
+double activeExplorationEnd(const std::vector<TimelineRow>& timeline, double fraction) {
+  if (timeline.empty()) return 0.0;
+  return timeline[activeEndRow(timeline, fraction)].t;
+}
+
+double activeExplorationEfficiency(const std::vector<TimelineRow>& timeline, double fraction) {
+  if (timeline.empty()) return 0.0;
+  return medianRate(timeline, activeEndRow(timeline, fraction) + 1);
 }
 
 LockstepMission::LockstepMission(const VoxelWorld& world, const Eigen::Vector3d& start,
@@ -152,6 +175,8 @@ MissionResult LockstepMission::run(ExplorationPlanner& planner,
   result.detected_volume_m3 = truth_.detectedVolume();
   result.coverage = truth_.coverage();
   result.efficiency_m3s = explorationEfficiency(result.timeline);
+  result.efficiency_active_m3s = activeExplorationEfficiency(result.timeline);
+  result.active_time_s = activeExplorationEnd(result.timeline);
   result.distance_m = vehicle.distanceFlown();
   result.avg_speed_ms = result.sim_time_s > 0.0 ? result.distance_m / result.sim_time_s : 0.0;
   result.planner_ms_p50 = percentile(step_ms, 0.5);

@@ -50,7 +50,8 @@ for f in summary.json timeline.csv trajectory.csv map.bt footprint.csv graph_nod
   [ -s "$work/a/$f" ] || { echo "FAIL: run folder lacks $f"; fail=1; }
 done
 for key in world planner seed sim_time_s explored_volume_m3 detected_volume_m3 reachable_volume_m3 \
-           coverage efficiency_m3s time_to_50_s time_to_90_s distance_m avg_speed_ms max_speed_ms \
+           coverage efficiency_m3s efficiency_active_m3s active_time_s time_to_50_s time_to_90_s \
+           distance_m avg_speed_ms max_speed_ms \
            collisions completed stop_reason planner_ms; do
   grep -q "\"$key\":" "$work/a/summary.json" || { echo "FAIL: summary.json lacks $key"; fail=1; }
 done
@@ -92,8 +93,8 @@ if "$topex" bench explore --worlds cave --planners topo --seeds 1-2 --time-limit
   grep -q "| topo | 2 |" "$work/bench/report.md" || { echo "FAIL: report lacks the topo row"; fail=1; }
   # Merged with a later file: its row replaces seed 2's, and a new planner's row is added.
   { head -1 "$work/bench/results.csv"
-    echo "cave,topo,2,20,100,110,4000,0.5,7.5,,,15,0.7,0.75,0,false,time limit,1,2,3"
-    echo "cave,frontier,1,20,90,95,4000,0.4,4.5,,,14,0.7,0.75,0,false,time limit,1,2,3"
+    echo "cave,topo,2,20,100,110,4000,0.5,7.5,,,15,0.7,0.75,0,false,time limit,1,2,3,9.5"
+    echo "cave,frontier,1,20,90,95,4000,0.4,4.5,,,14,0.7,0.75,0,false,time limit,1,2,3,6"
   } >"$work/later.csv"
   if "$topex" bench report "$work/bench/results.csv" "$work/later.csv" --out "$work/merged" \
        >"$work/merged.log" 2>&1; then

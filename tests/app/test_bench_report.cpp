@@ -22,6 +22,24 @@ const char* kCsv =
     "w,oracle,2,900,990,995,1000,0.99,10,60,150,320,0.73,0.75,0,true,complete,1,2,3\n"
     "w,oracle,3,900,990,995,1000,0.99,8,55,120,310,0.72,0.75,0,true,complete,1,2,3\n";
 
+// The same runs with the active-exploration efficiency column: topo {5, 12, 7} → 7,
+// gbplanner {3.5, 5, 4} → 4 (1.75×), the oracle {14, 11, 9} → 11 (2.75×).
+std::string withActiveColumn() {
+  const double active[] = {5, 12, 7, 3.5, 5, 4, 14, 11, 9};
+  std::string out;
+  size_t start = 0;
+  for (int line = 0; start < std::string(kCsv).size(); ++line) {
+    const std::string csv(kCsv);
+    const size_t end = csv.find('\n', start);
+    out += csv.substr(start, end - start);
+    out += ',';
+    out += line == 0 ? std::string("efficiency_active_m3s") : std::to_string(active[line - 1]);
+    out += '\n';
+    start = end + 1;
+  }
+  return out;
+}
+
 std::string rowOf(const std::string& report, const std::string& planner) {
   const size_t at = report.find("| " + planner + " |");
   EXPECT_NE(at, std::string::npos) << planner;
@@ -48,19 +66,46 @@ TEST(BenchReport, MediansAndRatiosMatchTheHandComputedValues) {
   // coverage median 95 %, distance 600, speed median 0.66/0.75 = 0.88, collisions total 1,
   // step p50 median 3, p99 median 30.
   EXPECT_EQ(rowOf(report, "topo"),
-            "| topo | 3 | 6.00 | 1.50 | 250 s | 2.08 | 2/3 | 95.0 % | 600 | 0.88 | 1 | 3.0 | 30.0 |");
+            "| topo | 3 | 6.00 | 1.50 | — | — | 250 s | 2.08 | 2/3 | 95.0 % | 600 | 0.88 | 1 | 3.0 | 30.0 |");
   // gbplanner: efficiency 4 → 1.00×; time to 90 % {600, 500} → 550 s → 4.58× the oracle.
   EXPECT_EQ(rowOf(report, "gbplanner"),
-            "| gbplanner | 3 | 4.00 | 1.00 | 550 s | 4.58 | 2/3 | 91.0 % | 420 | 0.64 | 0 | 11.0 | 95.0 |");
+            "| gbplanner | 3 | 4.00 | 1.00 | — | — | 550 s | 4.58 | 2/3 | 91.0 % | 420 | 0.64 | 0 | 11.0 | 95.0 |");
   EXPECT_EQ(rowOf(report, "oracle"),
-            "| oracle | 3 | 10.00 | 2.50 | 120 s | 1.00 | 3/3 | 99.0 % | 310 | 0.97 | 0 | 1.0 | 2.0 |");
+            "| oracle | 3 | 10.00 | 2.50 | — | — | 120 s | 1.00 | 3/3 | 99.0 % | 310 | 0.97 | 0 | 1.0 | 2.0 |");
+}
+
+TEST(BenchReport, ActiveEfficiencyColumnIsReadWrittenAndReported) {
+  const std::vector<RunRow> rows = parseResultsCsv(withActiveColumn());
+  ASSERT_EQ(rows.size(), 9u);
+  ASSERT_TRUE(rows[3].efficiency_active_m3s.has_value());
+  EXPECT_DOUBLE_EQ(*rows[3].efficiency_active_m3s, 3.5);
+  const std::string written = resultsCsv(rows);
+  EXPECT_EQ(resultsCsv(parseResultsCsv(written)), written);
+  EXPECT_NE(written.find(",4,20,40,7\n"), std::string::npos) << written;
+  // An old file is read without the column and written with an empty one.
+  EXPECT_NE(resultsCsv(parseResultsCsv(kCsv)).find(",4,20,40,\n"), std::string::npos);
+
+  const std::string report = benchReport(rows, 0.75);
+  EXPECT_EQ(rowOf(report, "topo"),
+            "| topo | 3 | 6.00 | 1.50 | 7.00 | 1.75 | 250 s | 2.08 | 2/3 | 95.0 % | 600 | 0.88 | 1 | "
+            "3.0 | 30.0 |");
+  const std::string oracle = rowOf(report, "oracle");
+  EXPECT_TRUE(oracle.starts_with("| oracle | 3 | 10.00 | 2.50 | 11.00 | 2.75 | 120 s")) << oracle;
+  // Merged with an old file for another planner's seeds, a median over some seeds only is not
+  // shown: topo's three runs lose theirs when one more topo run has no value.
+  std::vector<RunRow> merged = rows;
+  RunRow old = parseResultsCsv(kCsv)[0];
+  old.seed = 4;
+  merged.push_back(old);
+  const std::string topo = rowOf(benchReport(merged, 0.75), "topo");
+  EXPECT_TRUE(topo.starts_with("| topo | 4 | 6.00 | 1.50 | — | — | 300 s")) << topo;
 }
 
 TEST(BenchReport, MissingBaselinesLeaveRatiosEmpty) {
   std::vector<RunRow> rows = parseResultsCsv(kCsv);
   std::erase_if(rows, [](const RunRow& r) { return r.planner != "topo"; });
   const std::string line = rowOf(benchReport(rows, 0.75), "topo");
-  EXPECT_EQ(line, "| topo | 3 | 6.00 | — | 250 s | — | 2/3 | 95.0 % | 600 | 0.88 | 1 | 3.0 | 30.0 |");
+  EXPECT_EQ(line, "| topo | 3 | 6.00 | — | — | — | 250 s | — | 2/3 | 95.0 % | 600 | 0.88 | 1 | 3.0 | 30.0 |");
 }
 
 TEST(BenchReport, MalformedCsvNamesTheLine) {

@@ -50,6 +50,26 @@ TEST(Mission, EfficiencyIsTheMedianOfPerSecondRates) {
   EXPECT_DOUBLE_EQ(explorationEfficiency({}), 0.0);
 }
 
+TEST(Mission, ActiveEfficiencyStopsWhereTheRunHeld99PercentOfItsFinalVolume) {
+  // Rates 10, 20, 30, 38.5, then a tail of zeros: 99 % of the final 100 m³ is first held at
+  // t = 4 (99.5 m³), so the active median is over {10, 20, 30, 38.5} = 25, while the whole-run
+  // median over the same rates plus five zeros and the last 0.5 is 0.25 (between 0 and 0.5).
+  const double explored[] = {1, 11, 31, 61, 99.5, 99.5, 99.5, 99.5, 99.5, 99.5, 100};
+  std::vector<TimelineRow> rows(std::size(explored));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    rows[i].t = static_cast<double>(i);
+    rows[i].explored_m3 = explored[i];
+  }
+  EXPECT_DOUBLE_EQ(activeExplorationEnd(rows), 4.0);
+  EXPECT_DOUBLE_EQ(activeExplorationEfficiency(rows), 25.0);
+  EXPECT_DOUBLE_EQ(explorationEfficiency(rows), 0.25);
+  // A lower fraction ends it sooner: 61 m³ is 61 % of 100.
+  EXPECT_DOUBLE_EQ(activeExplorationEnd(rows, 0.6), 3.0);
+  EXPECT_DOUBLE_EQ(activeExplorationEfficiency(rows, 0.6), 20.0);
+  EXPECT_DOUBLE_EQ(activeExplorationEfficiency({}), 0.0);
+  EXPECT_DOUBLE_EQ(activeExplorationEnd({}), 0.0);
+}
+
 TEST(Mission, HoveringExploresLittleAndStalls) {
   const VoxelWorld world = tWorld();
   MissionParams params = shortMission(300);

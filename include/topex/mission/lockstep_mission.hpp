@@ -53,6 +53,10 @@ struct MissionResult {
   double reachable_volume_m3 = 0.0;
   double coverage = 0.0;
   double efficiency_m3s = 0.0;  // median of the per-second exploration rates (paper §V-A)
+  // The same median over the exploration itself: up to the second the run first held 99 % of
+  // its final explored volume (see activeExplorationEfficiency).
+  double efficiency_active_m3s = 0.0;
+  double active_time_s = 0.0;   // that second
   std::optional<double> time_to_50_s;
   std::optional<double> time_to_90_s;
   double distance_m = 0.0;
@@ -104,5 +108,15 @@ class LockstepMission {
 
 // Median of the per-second exploration rates of a timeline (m³/s); 0 for fewer than two rows.
 double explorationEfficiency(const std::vector<TimelineRow>& timeline);
+
+// The end of a run's exploration proper: the first timeline time at which the explored volume
+// reached `fraction` of its final value (0 for an empty timeline).
+double activeExplorationEnd(const std::vector<TimelineRow>& timeline, double fraction = 0.99);
+// explorationEfficiency over the rows up to activeExplorationEnd. A run's tail after it has
+// explored what it will is not exploration: the whole-run median counts it, so a planner that
+// waits out a stopping rule, or keeps flying to a time limit, scores lower than one that
+// declares completion at the same moment, and a run stopped early scores higher.
+double activeExplorationEfficiency(const std::vector<TimelineRow>& timeline,
+                                   double fraction = 0.99);
 
 }  // namespace topex
