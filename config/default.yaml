@@ -94,6 +94,7 @@ mission:
   stop_at_coverage: 1.01   # > 1: never stop early
   plateau_window: 0.0      # s, end once the last window gained < plateau_gain of the reachable volume (0: never)
   plateau_gain: 0.01       # `topex bench explore` uses a 180 s window unless --plateau says otherwise
+  plateau_crossings: 0.0   # the window is at least this many reachable-box diagonals at max speed
 
 cave:
   seed: 11

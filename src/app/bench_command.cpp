@@ -57,6 +57,10 @@ void addBenchCommand(CLI::App& app, BenchOptions& o) {
   explore->add_option("--plateau", o.plateau,
                       "End every run once 1 % of the reachable volume took longer than this (s, 0: off)")
       ->capture_default_str();
+  explore->add_option("--plateau-crossings", o.plateau_crossings,
+                      "... or than flying this many diagonals of the world's reachable box at "
+                      "maximum speed, if longer (0: the fixed window alone)")
+      ->capture_default_str();
   explore->add_flag("--quick", o.quick,
                     "Reduced matrix for a fast check: cave and tunnel, seeds 1-2, 300 s");
   explore->add_flag("--no-plots", o.no_plots, "Do not draw the plots");
@@ -138,6 +142,11 @@ int runBench(const BenchOptions& o) {
     return 2;
   }
   config.mission.plateau_window = o.plateau;
+  if (!std::isfinite(o.plateau_crossings) || o.plateau_crossings < 0.0) {
+    fmt::print(stderr, "topex bench: --plateau-crossings must be a non-negative number\n");
+    return 2;
+  }
+  config.mission.plateau_crossings = o.plateau_crossings;
   const auto worlds = parseList(worlds_text);
   if (!worlds) {
     fmt::print(stderr, "topex bench: --worlds '{}': expected a comma-separated list\n", worlds_text);

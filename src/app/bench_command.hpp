@@ -19,6 +19,7 @@ struct BenchOptions {
   std::string out;
   std::string config;
   double plateau = 180.0;  // s, the shared stopping rule (0: off)
+  double plateau_crossings = 2.0;  // ... at least this many reachable-box diagonals at max speed
   bool quick = false;
   bool no_plots = false;
   // `topex bench report`: results.csv files to merge into one report

@@ -142,6 +142,7 @@ std::string summaryJson(const RunInfo& info, const MissionResult& r) {
     << "  \"efficiency_m3s\": " << number(r.efficiency_m3s) << ",\n"
     << "  \"efficiency_active_m3s\": " << number(r.efficiency_active_m3s) << ",\n"
     << "  \"active_time_s\": " << number(r.active_time_s) << ",\n"
+    << "  \"plateau_window_s\": " << number(r.plateau_window_s) << ",\n"
     << "  \"time_to_50_s\": " << optionalNumber(r.time_to_50_s) << ",\n"
     << "  \"time_to_90_s\": " << optionalNumber(r.time_to_90_s) << ",\n"
     << "  \"distance_m\": " << number(r.distance_m) << ",\n"

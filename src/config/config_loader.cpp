@@ -154,6 +154,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("stop_at_coverage", m.stop_at_coverage, 0.0, 2.0);
     s.real("plateau_window", m.plateau_window, 0.0, 1e7);
     s.real("plateau_gain", m.plateau_gain, 0.0, 1.0);
+    s.real("plateau_crossings", m.plateau_crossings, 0.0, 100.0);
   }
   {
     Section s = root.sub("cave");

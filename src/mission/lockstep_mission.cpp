@@ -39,6 +39,12 @@ size_t activeEndRow(const std::vector<TimelineRow>& timeline, double fraction) {
 
 }  // namespace
 
+double plateauWindow(const MissionParams& params, double diagonal, double max_speed) {
+  if (params.plateau_window <= 0.0) return 0.0;
+  const double transit = max_speed > 0.0 ? params.plateau_crossings * diagonal / max_speed : 0.0;
+  return std::max(params.plateau_window, transit);
+}
+
 double explorationEfficiency(const std::vector<TimelineRow>& timeline) {
   return medianRate(timeline, timeline.size());
 }
@@ -77,6 +83,10 @@ MissionResult LockstepMission::run(ExplorationPlanner& planner,
       std::max(1, static_cast<int>(std::lround(1.0 / (lidar_.params().rate_hz * dt))));
   const int steps_per_second = static_cast<int>(std::lround(1.0 / dt));
   const long max_steps = static_cast<long>(std::ceil(params_.time_limit / dt));
+  const Eigen::AlignedBox3d& reach = truth_.reachableBounds();
+  const double plateau_window = plateauWindow(
+      params_, reach.isEmpty() ? 0.0 : reach.diagonal().norm(), vehicle_params_.max_speed);
+  result.plateau_window_s = plateau_window;
 
   std::vector<double> step_ms;
   double second_max_ms = 0.0;
@@ -139,9 +149,9 @@ MissionResult LockstepMission::run(ExplorationPlanner& planner,
         result.stop_reason = "coverage target";
         break;
       }
-      if (params_.plateau_window > 0.0 && t >= params_.plateau_window) {
+      if (plateau_window > 0.0 && t >= plateau_window) {
         const size_t rows = result.timeline.size();
-        const size_t back = std::min(rows - 1, static_cast<size_t>(std::lround(params_.plateau_window)));
+        const size_t back = std::min(rows - 1, static_cast<size_t>(std::lround(plateau_window)));
         const TimelineRow& then = result.timeline[rows - 1 - back];
         if (result.timeline.back().explored_m3 - then.explored_m3 <
             params_.plateau_gain * result.reachable_volume_m3) {
@@ -149,7 +159,8 @@ MissionResult LockstepMission::run(ExplorationPlanner& planner,
           break;
         }
       }
-      if (t - last_gain_time > params_.stall_timeout) {
+      // A transit as long as the plateau window allows may see nothing new at all either.
+      if (t - last_gain_time > std::max(params_.stall_timeout, plateau_window)) {
         result.stop_reason = "stalled";
         break;
       }

@@ -98,6 +98,36 @@ TEST(Mission, APlateauEndsTheRunWhenAsked) {
   EXPECT_NEAR(r.sim_time_s, 15.0, 1.0);
 }
 
+TEST(Mission, PlateauWindowCoversCrossingsOfTheReachableSpace) {
+  MissionParams params;
+  params.plateau_window = 180;
+  params.plateau_crossings = 2;
+  // Two 131 m diagonals at 0.75 m/s take 349.3 s, longer than the fixed window.
+  EXPECT_NEAR(plateauWindow(params, 131.0, 0.75), 2 * 131.0 / 0.75, 1e-9);
+  // A small world keeps the fixed window.
+  EXPECT_DOUBLE_EQ(plateauWindow(params, 30.0, 0.75), 180.0);
+  params.plateau_crossings = 0;
+  EXPECT_DOUBLE_EQ(plateauWindow(params, 131.0, 0.75), 180.0);
+  params.plateau_window = 0;  // the rule is off whatever the world
+  params.plateau_crossings = 2;
+  EXPECT_DOUBLE_EQ(plateauWindow(params, 131.0, 0.75), 0.0);
+
+  // In the mission: the T's reachable box is some 20 m across, so with one crossing at
+  // 0.5 m/s the hovering run ends after that flight time, not after the 15 s window.
+  const VoxelWorld world = tWorld();
+  params.plateau_window = 15;
+  params.plateau_crossings = 1;
+  params.time_limit = 300;
+  VehicleParams slow;
+  slow.max_speed = 0.5;
+  LockstepMission mission(world, {4, 8, 2.5}, 0.0, {}, slow, {}, params);
+  FixedPathPlanner hover({});
+  const MissionResult r = mission.run(hover);
+  EXPECT_EQ(r.stop_reason, "plateau");
+  EXPECT_GT(r.plateau_window_s, 30.0);
+  EXPECT_NEAR(r.sim_time_s, r.plateau_window_s, 1.0);
+}
+
 TEST(Mission, FlyingIntoAWallIsACollision) {
   const VoxelWorld world = tWorld();
   LockstepMission mission(world, {4, 8, 2.5}, 0.0, {}, {}, {}, shortMission(30));

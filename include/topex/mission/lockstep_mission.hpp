@@ -20,14 +20,22 @@ namespace topex {
 struct MissionParams {
   double time_limit = 900.0;       // s of simulated time (15 min)
   double vehicle_dt = 0.02;        // s, integration step of the vehicle
-  double stall_timeout = 120.0;    // s without any new explored volume ends the run
+  double stall_timeout = 120.0;    // s without any new explored volume ends the run (at least
+                                   // the plateau window, when that rule is on)
   double stop_at_coverage = 1.01;  // end the run at this coverage (> 1: never)
   // End the run once the explored volume grew by less than plateau_gain × the reachable volume
   // over the last plateau_window seconds (0: never). A rule the harness applies to every planner
   // alike, so that runs compared by their median exploration rate end the same way.
   double plateau_window = 0.0;     // s
   double plateau_gain = 0.01;      // fraction of the reachable volume
+  // The window is at least the time to fly this many diagonals of the reachable space's bounding
+  // box at the vehicle's maximum speed: a planner crossing a large world to a remembered
+  // frontier gains nothing on the way, and a fixed window would end its run mid-transit.
+  double plateau_crossings = 0.0;
 };
+
+// The plateau window a mission applies in a world whose reachable space spans `diagonal` metres.
+double plateauWindow(const MissionParams& params, double diagonal, double max_speed);
 
 struct TimelineRow {
   double t = 0.0;
@@ -57,6 +65,7 @@ struct MissionResult {
   // its final explored volume (see activeExplorationEfficiency).
   double efficiency_active_m3s = 0.0;
   double active_time_s = 0.0;   // that second
+  double plateau_window_s = 0.0;  // the plateau rule's window in this world (0: off)
   std::optional<double> time_to_50_s;
   std::optional<double> time_to_90_s;
   double distance_m = 0.0;
