@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
-#include <queue>
 #include <utility>
 
 namespace topex {
@@ -20,26 +20,31 @@ std::uint64_t packCoords(int i, int j, int k) {
          (static_cast<std::uint64_t>(k + kCoordOffset) << (2 * kCoordBits));
 }
 
-struct Node {
-  std::uint64_t key = 0;
-  int i = 0, j = 0, k = 0;
-  double g = 0.0;
-  int parent = -1;
-  bool valid = false;    // inside the cylinder and clear of obstacles
-  bool unknown = false;  // its cell is unknown space
-  bool closed = false;
-  signed char body_known = -1;  // all known free within body_radius: 1, not: 0, not yet asked: -1
-};
+using Node = CylinderAstarScratch::Node;
 
-// Open-addressing map lattice key → node index; the nodes live in one vector.
+constexpr std::size_t kInitialSlots = 1024;
+constexpr int kMovesPerExpansion = 26;
+
+std::size_t hashKey(std::uint64_t k) {
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdULL;
+  k ^= k >> 33;
+  return static_cast<std::size_t>(k);
+}
+
+// Open-addressing map lattice key → node index over the scratch's vectors. Every query starts
+// from kInitialSlots slots, so the probe sequences (and the work) do not depend on how large an
+// earlier query left the scratch; shrinking a vector keeps its capacity.
 class NodeTable {
  public:
-  NodeTable() { slots_.assign(1024, -1); }
-  std::vector<Node>& nodes() { return nodes_; }
+  NodeTable(std::vector<int>& slots, std::vector<Node>& nodes) : slots_(slots), nodes_(nodes) {
+    slots_.assign(kInitialSlots, -1);
+    nodes_.clear();
+  }
   // Index of the node for key, or -1 with `slot` set to where a new one goes.
   int find(std::uint64_t key, std::size_t& slot) const {
     const std::size_t mask = slots_.size() - 1;
-    slot = hash(key) & mask;
+    slot = hashKey(key) & mask;
     while (slots_[slot] >= 0) {
       if (nodes_[static_cast<std::size_t>(slots_[slot])].key == key) return slots_[slot];
       slot = (slot + 1) & mask;
@@ -55,23 +60,17 @@ class NodeTable {
   }
 
  private:
-  static std::size_t hash(std::uint64_t k) {
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdULL;
-    k ^= k >> 33;
-    return static_cast<std::size_t>(k);
-  }
   void grow() {
     slots_.assign(slots_.size() * 2, -1);
     const std::size_t mask = slots_.size() - 1;
     for (std::size_t n = 0; n < nodes_.size(); ++n) {
-      std::size_t s = hash(nodes_[n].key) & mask;
+      std::size_t s = hashKey(nodes_[n].key) & mask;
       while (slots_[s] >= 0) s = (s + 1) & mask;
       slots_[s] = static_cast<int>(n);
     }
   }
-  std::vector<int> slots_;
-  std::vector<Node> nodes_;
+  std::vector<int>& slots_;
+  std::vector<Node>& nodes_;
 };
 
 struct Search {
@@ -146,9 +145,35 @@ bool steepThroughUnknown(const OccupancyMap& map, const Eigen::Vector3d& a,
   return false;
 }
 
+void CylinderAstarScratch::reserve(int expansions) {
+  const std::size_t states =
+      1 + static_cast<std::size_t>(std::max(expansions, 0)) * kMovesPerExpansion;
+  std::size_t table = kInitialSlots;
+  while (table <= 2 * states) table *= 2;
+  slots.reserve(table);
+  nodes.reserve(states);
+  open.reserve(states);
+}
+
 Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
                    const Eigen::Vector3d& goal, const CylinderAstarParams& params) {
-  if (!start.allFinite() || !goal.allFinite() || !(params.step > 0.0)) return {};
+  CylinderAstarScratch scratch;
+  scratch.nodes.reserve(4096);
+  scratch.open.reserve(4096);
+  Path path;
+  cylinderAstar(map, start, goal, params, scratch, path);
+  return path;
+}
+
+bool cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
+                   const Eigen::Vector3d& goal, const CylinderAstarParams& params,
+                   CylinderAstarScratch& scratch, Path& out) {
+  const auto none = [&out] {
+    out.waypoints.clear();
+    out.cost = std::numeric_limits<double>::infinity();
+    return false;
+  };
+  if (!start.allFinite() || !goal.allFinite() || !(params.step > 0.0)) return none();
   Search s{map, params, start, goal, Eigen::Vector3d::Zero()};
   s.length = (goal - start).norm();
   if (s.length > 0.0) s.axis = (goal - start) / s.length;
@@ -158,9 +183,8 @@ Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
   // A wall thinner than the gap between neighbouring robot spheres could be stepped over.
   const bool check_edges = params.robot_radius < 0.5 * std::sqrt(3.0) * params.step;
 
-  NodeTable table;
-  std::vector<Node>& nodes = table.nodes();
-  nodes.reserve(4096);
+  NodeTable table(scratch.slots, scratch.nodes);
+  std::vector<Node>& nodes = scratch.nodes;
   std::size_t slot = 0;
   {
     Node root;
@@ -173,18 +197,23 @@ Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
   // Among equal f, prefer states nearer the goal (fewer expansions in open space; at most 0.1 %
   // above the optimal lattice cost).
   constexpr double kTieBreak = 1.001;
+  // std::priority_queue's operations, on a vector that outlives the query.
   using Entry = std::pair<double, int>;  // (f, node index)
-  std::vector<Entry> open_storage;
-  open_storage.reserve(4096);
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open(std::greater<>{},
-                                                                      std::move(open_storage));
-  open.push({s.length, 0});
+  std::vector<Entry>& open = scratch.open;
+  const std::greater<> later;
+  open.clear();
+  const auto push = [&](const Entry& e) {
+    open.push_back(e);
+    std::push_heap(open.begin(), open.end(), later);
+  };
+  push({s.length, 0});
 
   int reached = -1;
   int expansions = 0;
   while (!open.empty()) {
-    const int cur = open.top().second;
-    open.pop();
+    const int cur = open.front().second;
+    std::pop_heap(open.begin(), open.end(), later);
+    open.pop_back();
     if (nodes[static_cast<std::size_t>(cur)].closed) continue;
     const Node c = nodes[static_cast<std::size_t>(cur)];
     const Eigen::Vector3d cp = s.position(c.i, c.j, c.k);
@@ -192,7 +221,7 @@ Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
       reached = cur;
       break;
     }
-    if (expansions >= params.max_expansions) return {};
+    if (expansions >= params.max_expansions) return none();
     ++expansions;
     nodes[static_cast<std::size_t>(cur)].closed = true;
     for (int di = -1; di <= 1; ++di) {
@@ -236,15 +265,16 @@ Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
           if (g < n.g) {
             n.g = g;
             n.parent = cur;
-            open.push({g + kTieBreak * (np - goal).norm(), idx});
+            push({g + kTieBreak * (np - goal).norm(), idx});
           }
         }
       }
     }
   }
-  if (reached < 0) return {};
+  if (reached < 0) return none();
 
-  std::vector<Eigen::Vector3d> raw;
+  std::vector<Eigen::Vector3d>& raw = scratch.raw;
+  raw.clear();
   for (int n = reached; n >= 0; n = nodes[static_cast<std::size_t>(n)].parent) {
     const Node& node = nodes[static_cast<std::size_t>(n)];
     raw.push_back(s.position(node.i, node.j, node.k));
@@ -256,8 +286,9 @@ Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
   // Line-of-sight shortcutting: from each kept waypoint, jump straight to the end when that is
   // clear, otherwise keep the last lattice state still in sight. Consecutive lattice moves were
   // already accepted by the search.
-  Path path;
-  path.waypoints.push_back(raw.front());
+  std::vector<Eigen::Vector3d>& waypoints = out.waypoints;
+  waypoints.clear();
+  waypoints.push_back(raw.front());
   std::size_t anchor = 0;
   while (anchor + 1 < raw.size()) {
     std::size_t next = raw.size() - 1;
@@ -265,14 +296,14 @@ Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
       next = anchor + 1;
       while (next + 1 < raw.size() - 1 && s.segmentClear(raw[anchor], raw[next + 1])) ++next;
     }
-    path.waypoints.push_back(raw[next]);
+    waypoints.push_back(raw[next]);
     anchor = next;
   }
-  path.cost = 0.0;
-  for (std::size_t w = 1; w < path.waypoints.size(); ++w) {
-    path.cost += s.segmentCost(path.waypoints[w - 1], path.waypoints[w]);
+  out.cost = 0.0;
+  for (std::size_t w = 1; w < waypoints.size(); ++w) {
+    out.cost += s.segmentCost(waypoints[w - 1], waypoints[w]);
   }
-  return path;
+  return true;
 }
 
 }  // namespace topex

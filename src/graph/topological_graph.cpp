@@ -98,6 +98,35 @@ void TopologicalGraph::removeEdge(int a, int b) {
   }
 }
 
+void TopologicalGraph::setOnlyEdge(int a, int b, double cost,
+                                   const std::vector<Eigen::Vector3d>& path) {
+  if (auto row = adjacency_.find(b); row != adjacency_.end()) {
+    for (auto e = row->second.begin(); e != row->second.end();) {
+      if (e->first == a) {
+        ++e;
+        continue;
+      }
+      if (auto back = adjacency_.find(e->first); back != adjacency_.end()) {
+        back->second.erase(b);
+        if (back->second.empty()) adjacency_.erase(back);
+      }
+      e = row->second.erase(e);
+    }
+    if (row->second.empty()) adjacency_.erase(row);
+  }
+  if (a == b || !nodes_.contains(a) || !nodes_.contains(b)) return;
+  GraphEdge& forward = adjacency_[a][b];
+  forward.a = a;
+  forward.b = b;
+  forward.cost = cost;
+  forward.path.assign(path.begin(), path.end());
+  GraphEdge& backward = adjacency_[b][a];
+  backward.a = b;
+  backward.b = a;
+  backward.cost = cost;
+  backward.path.assign(path.rbegin(), path.rend());
+}
+
 bool TopologicalGraph::hasEdge(int a, int b) const {
   auto it = adjacency_.find(a);
   return it != adjacency_.end() && it->second.contains(b);
@@ -136,13 +165,7 @@ std::vector<int> TopologicalGraph::neighbours(int id) const {
 std::vector<int> TopologicalGraph::nodesWithin(const Eigen::Vector3d& p, double radius,
                                                NodeKind kind) const {
   std::vector<std::pair<double, int>> found;
-  const double r2 = radius * radius;
-  for (const auto& [id, n] : nodes_) {
-    if (n.kind != kind) continue;
-    const double d2 = (n.position - p).squaredNorm();
-    if (d2 <= r2) found.emplace_back(d2, id);
-  }
-  std::sort(found.begin(), found.end());  // ties broken by id: deterministic
+  nodesWithin(p, radius, kind, found);
   std::vector<int> out;
   out.reserve(found.size());
   for (const auto& [d2, id] : found) {
@@ -152,12 +175,29 @@ std::vector<int> TopologicalGraph::nodesWithin(const Eigen::Vector3d& p, double 
   return out;
 }
 
+void TopologicalGraph::nodesWithin(const Eigen::Vector3d& p, double radius, NodeKind kind,
+                                   std::vector<std::pair<double, int>>& out) const {
+  out.clear();
+  const double r2 = radius * radius;
+  for (const auto& [id, n] : nodes_) {
+    if (n.kind != kind) continue;
+    const double d2 = (n.position - p).squaredNorm();
+    if (d2 <= r2) out.emplace_back(d2, id);
+  }
+  std::sort(out.begin(), out.end());  // ties broken by id: deterministic
+}
+
 std::vector<int> TopologicalGraph::nodesOfKind(NodeKind kind) const {
   std::vector<int> out;
+  nodesOfKind(kind, out);
+  return out;
+}
+
+void TopologicalGraph::nodesOfKind(NodeKind kind, std::vector<int>& out) const {
+  out.clear();
   for (const auto& [id, n] : nodes_) {
     if (n.kind == kind) out.push_back(id);
   }
-  return out;
 }
 
 std::optional<int> TopologicalGraph::frontierNodeOfDer(int der_id) const {

@@ -4,7 +4,6 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <set>
 #include <utility>
 
 namespace topex {
@@ -85,21 +84,29 @@ bool polyhedraContain(const GraphNode& node, const Eigen::Vector3d& x,
   return false;
 }
 
+void reset(TopologicalMapBuilder::Result& r) {
+  r.coverage_node = -1;
+  r.merged = false;
+  r.added_frontier_nodes.clear();
+  r.removed_frontier_nodes.clear();
+}
+
 // Alg. 2, lines 17–24 (FrontierNodeFromRegion, the cheapest cylinder A* link, addNode/addEdge),
-// then the removal of frontier nodes whose DER vanished. `explored`, when given, is the coverage
-// polyhedron just added.
-TopologicalMapBuilder::Result linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p,
-                                            const DerSet& ders,
-                                            const std::vector<int>& changed_ders,
-                                            const OccupancyMap& map, TopologicalGraph& graph,
-                                            const ConvexPolyhedron* explored) {
-  TopologicalMapBuilder::Result result;
+// then the removal of frontier nodes whose DER vanished, appended to `result`. `explored`, when
+// given, is the coverage polyhedron just added.
+void linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p, const DerSet& ders,
+                   const std::vector<int>& changed_ders, const OccupancyMap& map,
+                   TopologicalGraph& graph, const ConvexPolyhedron* explored,
+                   GraphScratch& scratch, TopologicalMapBuilder::Result& result) {
   // Γ_c ← SurroundingCoverageNodes, taken after the new node (if any) has been added so that the
   // node at p itself competes for the links.
-  const std::vector<int> surrounding =
-      graph.nodesWithin(p, params.surrounding_radius, NodeKind::Coverage);
+  graph.nodesWithin(p, params.surrounding_radius, NodeKind::Coverage, scratch.surrounding);
 
-  const std::set<int> changed(changed_ders.begin(), changed_ders.end());
+  // Each DER once, in ascending order.
+  std::vector<int>& changed = scratch.ders;
+  if (&changed != &changed_ders) changed.assign(changed_ders.begin(), changed_ders.end());
+  std::sort(changed.begin(), changed.end());
+  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
   for (int der_id : changed) {
     const Der* der = ders.find(der_id);
     if (der == nullptr) continue;  // vanished: dropped below
@@ -118,13 +125,17 @@ TopologicalMapBuilder::Result linkFrontiers(const GraphParams& params, const Eig
     // Line 19: N_c* ← argmin over Γ_c of Cost(CylinderAstarPath(N_c', N_f)). Candidates are tried
     // nearest first; the Euclidean distance (less the goal tolerance) bounds a path's cost from
     // below, so farther candidates that cannot win are not searched.
-    std::vector<std::pair<double, int>> candidates;
-    for (int id : surrounding) {
+    std::vector<std::pair<double, int>>& candidates = scratch.candidates;
+    candidates.clear();
+    for (const auto& [d2, id] : scratch.surrounding) {
+      (void)d2;
       const double d = (graph.node(id)->position - centroid).norm();
       if (d <= params.max_frontier_link) candidates.emplace_back(d, id);
     }
     std::sort(candidates.begin(), candidates.end());
-    Path best;
+    Path& best = scratch.best;
+    best.waypoints.clear();
+    best.cost = std::numeric_limits<double>::infinity();
     int best_node = -1;
     for (const auto& [distance, id] : candidates) {
       if (distance - params.astar.goal_tolerance >= best.cost) break;
@@ -132,9 +143,9 @@ TopologicalMapBuilder::Result linkFrontiers(const GraphParams& params, const Eig
       const std::optional<Eigen::Vector3d> target =
           linkTarget(map, centroid, from, params.astar.robot_radius, params.max_target_pull);
       if (!target) continue;
-      Path path = cylinderAstar(map, from, *target, params.astar);
-      if (path.found() && path.cost < best.cost) {
-        best = std::move(path);
+      if (cylinderAstar(map, from, *target, params.astar, scratch.astar, scratch.trial) &&
+          scratch.trial.cost < best.cost) {
+        std::swap(best, scratch.trial);  // both keep their waypoint storage
         best_node = id;
       }
     }
@@ -150,28 +161,26 @@ TopologicalMapBuilder::Result linkFrontiers(const GraphParams& params, const Eig
     int frontier_node = -1;
     if (existing) {
       // FrontierNodeFromRegion reuses the region's node: it keeps its id, moves to the new
-      // centroid and is re-linked.
+      // centroid and is re-linked (its other edges go).
       frontier_node = *existing;
       GraphNode* node = graph.mutableNode(frontier_node);
       node->position = centroid;
       node->volume = der->polyhedron.volume();
-      for (int other : graph.neighbours(frontier_node)) graph.removeEdge(frontier_node, other);
     } else {
       frontier_node = graph.addFrontierNode(der_id, centroid, der->polyhedron.volume());
       result.added_frontier_nodes.push_back(frontier_node);
     }
-    const double cost = polylineLength(best.waypoints);
-    graph.addEdge(best_node, frontier_node, cost, std::move(best.waypoints));
+    graph.setOnlyEdge(best_node, frontier_node, polylineLength(best.waypoints), best.waypoints);
   }
 
   // Frontier nodes of DERs that no longer exist.
-  for (int id : graph.nodesOfKind(NodeKind::Frontier)) {
+  graph.nodesOfKind(NodeKind::Frontier, scratch.frontier_nodes);
+  for (int id : scratch.frontier_nodes) {
     if (ders.find(graph.node(id)->der_id) == nullptr) {
       graph.removeNode(id);
       result.removed_frontier_nodes.push_back(id);
     }
   }
-  return result;
 }
 
 }  // namespace
@@ -182,46 +191,61 @@ TopologicalMapBuilder::Result TopologicalMapBuilder::addCoverage(
     const Eigen::Vector3d& p, int coverage_index, const PolyhedronSet& coverage,
     const DerSet& ders, const std::vector<int>& changed_ders, const OccupancyMap& map,
     TopologicalGraph& graph) {
+  GraphScratch scratch;
   Result result;
+  addCoverage(p, coverage_index, coverage, ders, changed_ders, map, graph, scratch, result);
+  return result;
+}
+
+void TopologicalMapBuilder::addCoverage(const Eigen::Vector3d& p, int coverage_index,
+                                        const PolyhedronSet& coverage, const DerSet& ders,
+                                        const std::vector<int>& changed_ders,
+                                        const OccupancyMap& map, TopologicalGraph& graph,
+                                        GraphScratch& scratch, Result& out) {
   if (coverage_index < 0 || coverage_index >= coverage.size()) {
     // No polyhedron to add: only the frontier half of Algorithm 2 applies.
-    return updateFrontiers(p, ders, changed_ders, map, graph);
+    updateFrontiers(p, ders, changed_ders, map, graph, scratch, out);
+    return;
   }
+  reset(out);
   const ConvexPolyhedron& poly = coverage[coverage_index];
 
   // Alg. 2, line 3: DeleteOverlapFrontierNodes — a frontier node whose centroid the new coverage
   // region contains has been explored.
-  for (int id : graph.nodesOfKind(NodeKind::Frontier)) {
+  graph.nodesOfKind(NodeKind::Frontier, scratch.frontier_nodes);
+  for (int id : scratch.frontier_nodes) {
     if (poly.contains(graph.node(id)->position)) {
       graph.removeNode(id);
-      result.removed_frontier_nodes.push_back(id);
+      out.removed_frontier_nodes.push_back(id);
     }
   }
 
   // Alg. 2, line 4: Γ_c ← SurroundingCoverageNodes.
-  const std::vector<int> surrounding =
-      graph.nodesWithin(p, params_.surrounding_radius, NodeKind::Coverage);
+  graph.nodesWithin(p, params_.surrounding_radius, NodeKind::Coverage, scratch.surrounding);
 
   // Alg. 2, lines 5–11: CentroidOverlap → MergeNode. The new polyhedron stays in the coverage
   // set (it still marks known space for the frontier and the DERs) but the node keeps its own
   // region: a node that absorbed every merged polyhedron would grow along the robot's track
   // without bound, every later centroid would fall inside it, and the graph would collapse
   // into one node.
-  for (int id : surrounding) {
+  for (const auto& [d2, id] : scratch.surrounding) {
+    (void)d2;
     const GraphNode* node = graph.node(id);
     if (polyhedraContain(*node, poly.centroid(), coverage)) {
-      result.merged = true;
-      result.coverage_node = id;
+      out.merged = true;
+      out.coverage_node = id;
       break;
     }
   }
 
   // Alg. 2, lines 12–16: addNode, SpatialOverlapNodes, addEdgeToNodes. Each edge carries a
-  // collision-free path; an overlap without one gets no edge.
-  if (!result.merged) {
+  // collision-free path; an overlap without one gets no edge. (A new node: its map entries and
+  // paths are new storage anyway.)
+  if (!out.merged) {
     const int added = graph.addCoverageNode(p, coverage_index);
-    result.coverage_node = added;
-    for (int id : surrounding) {
+    out.coverage_node = added;
+    for (const auto& [d2, id] : scratch.surrounding) {
+      (void)d2;
       const GraphNode& other = *graph.node(id);
       if (!polyhedraOverlap(other, poly, coverage)) continue;
       std::vector<Eigen::Vector3d> path = coverageLinkPath(map, p, other.position, params_.astar);
@@ -232,12 +256,7 @@ TopologicalMapBuilder::Result TopologicalMapBuilder::addCoverage(
   }
 
   // Alg. 2, lines 17–24, and the removal of vanished DERs.
-  Result frontiers = linkFrontiers(params_, p, ders, changed_ders, map, graph, &poly);
-  result.added_frontier_nodes = std::move(frontiers.added_frontier_nodes);
-  result.removed_frontier_nodes.insert(result.removed_frontier_nodes.end(),
-                                       frontiers.removed_frontier_nodes.begin(),
-                                       frontiers.removed_frontier_nodes.end());
-  return result;
+  linkFrontiers(params_, p, ders, changed_ders, map, graph, &poly, scratch, out);
 }
 
 bool TopologicalMapBuilder::linkAlongTrack(int a, int b, const std::vector<Eigen::Vector3d>& track,
@@ -295,11 +314,20 @@ bool TopologicalMapBuilder::linkAlongTrack(int a, int b, const std::vector<Eigen
 TopologicalMapBuilder::Result TopologicalMapBuilder::updateFrontiers(
     const Eigen::Vector3d& p, const DerSet& ders, const std::vector<int>& changed_ders,
     const OccupancyMap& map, TopologicalGraph& graph) {
-  Result result = linkFrontiers(params_, p, ders, changed_ders, map, graph, nullptr);
-  const std::vector<int> surrounding =
-      graph.nodesWithin(p, params_.surrounding_radius, NodeKind::Coverage);
-  if (!surrounding.empty()) result.coverage_node = surrounding.front();
+  GraphScratch scratch;
+  Result result;
+  updateFrontiers(p, ders, changed_ders, map, graph, scratch, result);
   return result;
+}
+
+void TopologicalMapBuilder::updateFrontiers(const Eigen::Vector3d& p, const DerSet& ders,
+                                            const std::vector<int>& changed_ders,
+                                            const OccupancyMap& map, TopologicalGraph& graph,
+                                            GraphScratch& scratch, Result& out) {
+  reset(out);
+  linkFrontiers(params_, p, ders, changed_ders, map, graph, nullptr, scratch, out);
+  graph.nodesWithin(p, params_.surrounding_radius, NodeKind::Coverage, scratch.surrounding);
+  if (!scratch.surrounding.empty()) out.coverage_node = scratch.surrounding.front().second;
 }
 
 }  // namespace topex

@@ -6,7 +6,9 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace topex {
@@ -35,11 +37,40 @@ struct Path {
   bool found() const { return !waypoints.empty(); }
 };
 
+// The search's working memory, kept by a caller that searches every period (STYLE.md rule 7):
+// once it has held the largest search, a query allocates nothing. Its contents between calls
+// mean nothing.
+struct CylinderAstarScratch {
+  struct Node {
+    std::uint64_t key = 0;  // lattice coordinates relative to the start state, packed
+    int i = 0, j = 0, k = 0;
+    double g = 0.0;
+    int parent = -1;
+    bool valid = false;    // inside the cylinder and clear of obstacles
+    bool unknown = false;  // its cell is unknown space
+    bool closed = false;
+    signed char body_known = -1;  // all known free within body_radius: 1, not: 0, not asked: -1
+  };
+  std::vector<int> slots;                   // open addressing: lattice key → index into nodes
+  std::vector<Node> nodes;
+  std::vector<std::pair<double, int>> open; // binary heap of (f, node index), least f on top
+  std::vector<Eigen::Vector3d> raw;         // the lattice path before shortcutting
+
+  // Grows the buffers to hold a search of `expansions` expansions (26 new states each at most).
+  void reserve(int expansions);
+};
+
 // A path from start to goal, or an empty Path (cost ∞) when every route leaves the cylinder,
 // collides, or exceeds max_expansions. The goal itself need not be collision free (it may be a
 // frontier centroid inside unknown space); the search stops within goal_tolerance of it.
 Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
                    const Eigen::Vector3d& goal, const CylinderAstarParams& params);
+
+// The same search on the caller's scratch, written into `out` (its previous waypoints replaced,
+// their capacity kept): the same path and cost. Returns out.found().
+bool cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,
+                   const Eigen::Vector3d& goal, const CylinderAstarParams& params,
+                   CylinderAstarScratch& scratch, Path& out);
 
 // True when the segment is steeper than max_slope_deg and some point along it within `range`
 // of `near` has unknown space within body_radius: CylinderAstarParams::body_radius's rule for a

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace topex {
@@ -50,6 +51,11 @@ class TopologicalGraph {
   // Adds or replaces the undirected edge a–b; `path` runs from a to b.
   void addEdge(int a, int b, double cost, std::vector<Eigen::Vector3d> path);
   void removeEdge(int a, int b);
+  // Makes a–b the only edge of b (`path` from a to b), as removing every edge of b and then
+  // addEdge(a, b, …) would, but keeping the map entries and the path vectors of an a–b edge that
+  // was there: re-linking a frontier node to the same coverage node allocates nothing. `path`
+  // must not be one of this graph's own.
+  void setOnlyEdge(int a, int b, double cost, const std::vector<Eigen::Vector3d>& path);
   bool hasEdge(int a, int b) const;
   // The edge with its path oriented from `from` to the other end; nullopt when absent.
   std::optional<GraphEdge> edge(int from, int to) const;
@@ -59,7 +65,11 @@ class TopologicalGraph {
   std::vector<int> neighbours(int id) const;
   // Nodes of `kind` whose position is within `radius` of p, nearest first.
   std::vector<int> nodesWithin(const Eigen::Vector3d& p, double radius, NodeKind kind) const;
+  // The same into `out` (contents replaced, capacity kept) as (squared distance, id) pairs.
+  void nodesWithin(const Eigen::Vector3d& p, double radius, NodeKind kind,
+                   std::vector<std::pair<double, int>>& out) const;
   std::vector<int> nodesOfKind(NodeKind kind) const;
+  void nodesOfKind(NodeKind kind, std::vector<int>& out) const;  // contents replaced
   std::optional<int> frontierNodeOfDer(int der_id) const;
 
   const std::map<int, GraphNode>& nodes() const { return nodes_; }

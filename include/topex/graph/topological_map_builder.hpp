@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <utility>
 #include <vector>
 
 namespace topex {
@@ -21,6 +22,19 @@ struct GraphParams {
   // Cylinder-Astar-Path-Planning for N_c–N_f links and N_c–N_c paths; a tighter work bound than
   // the goal path, as every changed DER is linked from every surrounding node.
   CylinderAstarParams astar{.max_expansions = 8000};
+};
+
+// Working memory of the graph updates, kept by a caller that updates the graph every period
+// (STYLE.md rule 7): once grown, an update that adds no node and no edge, and re-links frontier
+// nodes to the coverage nodes they had, allocates nothing. Its contents between calls mean
+// nothing.
+struct GraphScratch {
+  CylinderAstarScratch astar;
+  Path best, trial;                                   // the cheapest link so far, the one tried
+  std::vector<std::pair<double, int>> surrounding;    // Γ_c: (squared distance, id), nearest first
+  std::vector<std::pair<double, int>> candidates;     // (distance, id) of Γ_c within reach
+  std::vector<int> ders;                              // the DERs to link, sorted, unique
+  std::vector<int> frontier_nodes;
 };
 
 class TopologicalMapBuilder {
@@ -43,12 +57,20 @@ class TopologicalMapBuilder {
   Result addCoverage(const Eigen::Vector3d& p, int coverage_index, const PolyhedronSet& coverage,
                      const DerSet& ders, const std::vector<int>& changed_ders,
                      const OccupancyMap& map, TopologicalGraph& graph);
+  // The same on the caller's scratch, into `out` (contents replaced, capacities kept).
+  void addCoverage(const Eigen::Vector3d& p, int coverage_index, const PolyhedronSet& coverage,
+                   const DerSet& ders, const std::vector<int>& changed_ders,
+                   const OccupancyMap& map, TopologicalGraph& graph, GraphScratch& scratch,
+                   Result& out);
 
   // The frontier-node half of Algorithm 2 alone, for steps that made no coverage polyhedron:
   // links the changed DERs to the coverage nodes surrounding p, drops nodes of vanished DERs.
   Result updateFrontiers(const Eigen::Vector3d& p, const DerSet& ders,
                          const std::vector<int>& changed_ders, const OccupancyMap& map,
                          TopologicalGraph& graph);
+  void updateFrontiers(const Eigen::Vector3d& p, const DerSet& ders,
+                       const std::vector<int>& changed_ders, const OccupancyMap& map,
+                       TopologicalGraph& graph, GraphScratch& scratch, Result& out);
 
   // An edge between coverage nodes a and b along the track the robot flew from a's region into
   // b's (track.front() where a became the current node, track.back() where b did), joined to

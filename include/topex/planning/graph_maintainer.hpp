@@ -68,6 +68,11 @@ class GraphMaintainer {
   // Where the robot flew since current_node_ became the current node, every track_spacing.
   std::vector<Eigen::Vector3d> track_;
   std::set<int> given_up_;  // DERs reached or unreachable without being covered
+  // Working memory of every update (STYLE.md rule 7): a period that adds no node or edge
+  // allocates nothing once these have grown.
+  GraphScratch scratch_;
+  TopologicalMapBuilder::Result result_;
+  std::vector<int> ders_to_link_;
 };
 
 }  // namespace topex
