@@ -23,7 +23,6 @@ std::uint64_t packCoords(int i, int j, int k) {
 using Node = CylinderAstarScratch::Node;
 
 constexpr std::size_t kInitialSlots = 1024;
-constexpr int kMovesPerExpansion = 26;
 
 std::size_t hashKey(std::uint64_t k) {
   k ^= k >> 33;
@@ -143,16 +142,6 @@ bool steepThroughUnknown(const OccupancyMap& map, const Eigen::Vector3d& a,
     if ((x - near).norm() <= range && !map.isSphereClear(x, body_radius, false)) return true;
   }
   return false;
-}
-
-void CylinderAstarScratch::reserve(int expansions) {
-  const std::size_t states =
-      1 + static_cast<std::size_t>(std::max(expansions, 0)) * kMovesPerExpansion;
-  std::size_t table = kInitialSlots;
-  while (table <= 2 * states) table *= 2;
-  slots.reserve(table);
-  nodes.reserve(states);
-  open.reserve(states);
 }
 
 Path cylinderAstar(const OccupancyMap& map, const Eigen::Vector3d& start,

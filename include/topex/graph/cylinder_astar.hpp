@@ -51,13 +51,10 @@ struct CylinderAstarScratch {
     bool closed = false;
     signed char body_known = -1;  // all known free within body_radius: 1, not: 0, not asked: -1
   };
-  std::vector<int> slots;                   // open addressing: lattice key → index into nodes
+  std::vector<int> slots;                    // open addressing: lattice key → index into nodes
   std::vector<Node> nodes;
-  std::vector<std::pair<double, int>> open; // binary heap of (f, node index), least f on top
-  std::vector<Eigen::Vector3d> raw;         // the lattice path before shortcutting
-
-  // Grows the buffers to hold a search of `expansions` expansions (26 new states each at most).
-  void reserve(int expansions);
+  std::vector<std::pair<double, int>> open;  // binary heap of (f, node index), least f on top
+  std::vector<Eigen::Vector3d> raw;          // the lattice path before shortcutting
 };
 
 // A path from start to goal, or an empty Path (cost ∞) when every route leaves the cylinder,
