@@ -227,6 +227,8 @@ TEST(AllocSteadyState, StagedPipelineStageThreadsAllocateNothing) {
   ASSERT_GT(d.scansInWindow(), static_cast<std::uint64_t>(5 * window)) << "scans flowed";
   EXPECT_LT(d.sim().stats().distance_m, 0.5) << "held: the map must stop growing";
   expectAllocationFree(figures, {"topex-sim", "topex-ingest", "topex-poly", "topex-fc"});
+  // The graph stage re-links the changed regions every period on its GraphScratch.
+  expectAllocationFree(figures, {"topex-graph"});
   const PipelineStats s = d.pipeline().stats();
   EXPECT_EQ(s.point_buffer_misses, 0u) << "every scan's points in a recycled buffer";
   EXPECT_GT(s.point_buffer_takes, 0u);
