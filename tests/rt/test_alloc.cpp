@@ -13,9 +13,13 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <new>
 #include <string>
@@ -79,6 +83,83 @@ TEST(AllocCounter, CountsPerThread) {
   auto mine = std::make_unique<int>(1);
   keep(mine);
   EXPECT_EQ(scope.allocations(), here_before + 1) << "the other thread's are not counted here";
+}
+
+// C libraries allocate with malloc, not operator new: a thread's malloc, and a libc function's
+// own, is counted on that thread, and an operator new once, not again as the malloc under it.
+TEST(AllocCounter, CountsMallocOnItsThreadAndNewOnce) {
+  if (!alloc_counter::counts_malloc()) {
+    GTEST_SKIP() << "sanitizer build: the sanitizer's runtime owns malloc";
+  }
+  alloc_counter::Counts on_thread;
+  std::thread t([&] {
+    Scope scope;
+    void* volatile p = std::malloc(40);
+    keep(p);
+    void* volatile q = std::calloc(3, 8);
+    keep(q);
+    void* volatile r = std::realloc(q, 1000);  // counted as an allocation and a free
+    keep(r);
+    void* aligned = nullptr;
+    ASSERT_EQ(posix_memalign(&aligned, 256, 64), 0);
+    keep(aligned);
+    char* volatile copy = strdup("libc's own malloc");
+    keep(copy);
+    std::free(p);
+    std::free(r);
+    std::free(aligned);
+    std::free(copy);
+    std::free(nullptr);
+    on_thread = scope.counted();
+  });
+  t.join();
+  EXPECT_EQ(on_thread.c_allocations, 5u) << "malloc, calloc, realloc, posix_memalign, strdup";
+  EXPECT_EQ(on_thread.c_deallocations, 5u) << "realloc's free of the old block and four frees";
+  EXPECT_EQ(on_thread.c_bytes, 40u + 24u + 1000u + 64u + sizeof("libc's own malloc"));
+  EXPECT_EQ(on_thread.allocations, on_thread.c_allocations);
+  EXPECT_EQ(on_thread.deallocations, on_thread.c_deallocations);
+
+  Scope scope;
+  auto* one = new int(7);
+  keep(one);
+  delete one;
+  const auto after_new = scope.counted();
+  EXPECT_EQ(after_new.allocations, 1u);
+  EXPECT_EQ(after_new.deallocations, 1u);
+  EXPECT_EQ(after_new.c_allocations, 0u) << "the malloc under operator new is not counted again";
+  EXPECT_EQ(after_new.c_deallocations, 0u);
+}
+
+// Another thread's mallocs, read through the registry as the daemon test reads a stage's.
+TEST(AllocCounter, RegistryReadsAnotherThreadsMallocs) {
+  if (!alloc_counter::counts_malloc()) {
+    GTEST_SKIP() << "sanitizer build: the sanitizer's runtime owns malloc";
+  }
+  std::atomic<int> phase{0};
+  std::thread worker([&] {
+    pthread_setname_np(pthread_self(), "malloc-worker");
+    phase.store(1);
+    while (phase.load() != 2) std::this_thread::sleep_for(1ms);
+    void* volatile p = std::malloc(123);
+    keep(p);
+    std::free(p);
+    phase.store(3);
+    while (phase.load() != 4) std::this_thread::sleep_for(1ms);
+  });
+  while (phase.load() != 1) std::this_thread::sleep_for(1ms);
+  const auto before = alloc_counter::threads();
+  phase.store(2);
+  while (phase.load() != 3) std::this_thread::sleep_for(1ms);
+  const auto after = alloc_counter::threads();
+  phase.store(4);
+  worker.join();
+  int found = 0;
+  const auto c = alloc_counter::between(before, after, "malloc-worker", &found);
+  EXPECT_EQ(found, 1);
+  EXPECT_EQ(c.allocations, 1u);
+  EXPECT_EQ(c.c_allocations, 1u);
+  EXPECT_EQ(c.c_bytes, 123u);
+  EXPECT_EQ(c.c_deallocations, 1u);
 }
 
 // What a zero-allocation check must catch: a record path that builds a string.

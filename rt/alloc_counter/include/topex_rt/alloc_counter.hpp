@@ -1,9 +1,17 @@
 // Per-thread allocation counts for tests and benchmarks that assert "this real-time loop
 // allocates nothing after start-up" (STYLE.md, "Real-time threads allocate nothing").
 //
-// Linking topex_rt_alloc_counter replaces the global operator new and delete of the whole
-// executable with versions that forward to malloc/free and count on the calling thread. It is
-// never linked into the daemon or a library.
+// Linking topex_rt_alloc_counter replaces, in the whole executable, the global operator new and
+// delete and the C allocation functions (malloc, calloc, realloc, reallocarray, free,
+// posix_memalign, aligned_alloc, memalign, valloc, pvalloc) with versions that count on the
+// calling thread and forward to glibc's own allocator (__libc_malloc and friends). So the counts
+// include what C libraries allocate inside a call (qhull's working memory, a libc function that
+// mallocs), and an operator new is counted once: it calls __libc_malloc itself, not the counted
+// malloc. It is never linked into the daemon or a library.
+//
+// Sanitizer builds (AddressSanitizer, ThreadSanitizer, MemorySanitizer) intercept malloc in
+// their own runtime, so there the C functions are left to it and only operator new and delete
+// are counted, through std::malloc; counts_malloc() says which build this is.
 //
 // Each thread's counts also sit in a process-wide registry that another thread can read, with
 // the thread's kernel id and name, so that a test can drive a whole pipeline and then ask what
@@ -19,12 +27,31 @@
 
 namespace topex::rt::alloc_counter {
 
-/// Counts of this thread's calls into the global operator new / delete (all forms).
+/// Counts of this thread's calls into the global operator new / delete (all forms) and, where
+/// counts_malloc(), into the C allocation functions. A realloc that succeeds on a non-null
+/// pointer with a non-zero size counts as one allocation and one deallocation.
 struct Counts {
-  std::uint64_t allocations = 0;
-  std::uint64_t deallocations = 0;  // of non-null pointers
+  std::uint64_t allocations = 0;    // operator new and C allocations together
+  std::uint64_t deallocations = 0;  // of non-null pointers, operator delete and free together
   std::uint64_t bytes = 0;          // requested by the allocations
+  // The part of the three above made through the C functions (malloc, free, ...).
+  std::uint64_t c_allocations = 0;
+  std::uint64_t c_deallocations = 0;
+  std::uint64_t c_bytes = 0;
 };
+
+/// Each field of `later` minus the same field of `earlier`.
+[[nodiscard]] constexpr Counts difference(const Counts& later, const Counts& earlier) noexcept {
+  return {later.allocations - earlier.allocations,
+          later.deallocations - earlier.deallocations,
+          later.bytes - earlier.bytes,
+          later.c_allocations - earlier.c_allocations,
+          later.c_deallocations - earlier.c_deallocations,
+          later.c_bytes - earlier.c_bytes};
+}
+
+/// False in sanitizer builds, where only operator new and delete are counted.
+[[nodiscard]] bool counts_malloc() noexcept;
 
 /// Everything counted on the calling thread since it started.
 [[nodiscard]] Counts this_thread() noexcept;
@@ -34,11 +61,7 @@ class Scope {
  public:
   Scope() noexcept : start_(this_thread()) {}
 
-  [[nodiscard]] Counts counted() const noexcept {
-    const Counts now = this_thread();
-    return {now.allocations - start_.allocations, now.deallocations - start_.deallocations,
-            now.bytes - start_.bytes};
-  }
+  [[nodiscard]] Counts counted() const noexcept { return difference(this_thread(), start_); }
   [[nodiscard]] std::uint64_t allocations() const noexcept { return counted().allocations; }
 
  private:
