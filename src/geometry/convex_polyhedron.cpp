@@ -2,127 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
-
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
 
 namespace topex {
 namespace {
 
-// qhull writes warnings and errors to a FILE; we never want them on the process's stdout or
-// stderr. Opened once (thread-safe static initialisation); stdio locks concurrent writes.
-FILE* qhullSink() {
-  static FILE* const sink = std::fopen("/dev/null", "w");
-  return sink;
-}
-
-// Runs qhull on `out.coords` (x0 y0 z0 x1 ...) and leaves its hull facets in `out`'s
-// vertex_ids, triangles, planes and neighbors, before we translate them into our own types.
-// Returns false when qhull finds no hull.
-bool runQhull(HullScratch& out) {
-  out.vertex_ids.clear();
-  out.triangles.clear();
-  out.planes.clear();
-  out.neighbors.clear();
-  std::vector<double>& coords = out.coords;
-  FILE* sink = qhullSink();
-  if (sink == nullptr) {
-    return false;  // without a sink qhull would print to stderr
-  }
-  // "QJ": joggle the input so near-flat sets still give a (thin) simplicial hull.
-  // "Pp": no precision warnings. outfile = nullptr skips qhull's own output stage.
-  char command[] = "qhull QJ Pp";
-  qhT qh_storage;
-  qhT* qh = &qh_storage;
-  qh_zero(qh, sink);
-  const int numpoints = static_cast<int>(coords.size() / 3);
-  const int exitcode = qh_new_qhull(qh, 3, numpoints, coords.data(), False, command, nullptr, sink);
-
-  bool ok = exitcode == 0;
-  if (ok) {
-    // Each vertex's and facet's index in our lists is kept in its visitid, free once qhull is
-    // done (indexing by qhull id instead would need arrays as long as its id counters).
-    vertexT* vertex = nullptr;
-    vertexT** vertexp = nullptr;
-    FORALLvertices {
-      const int point_id = qh_pointid(qh, vertex->point);
-      if (point_id < 0 || point_id >= numpoints) {
-        ok = false;
-        break;
-      }
-      vertex->visitid = static_cast<unsigned int>(out.vertex_ids.size());
-      out.vertex_ids.push_back(point_id);
-    }
-    facetT* facet = nullptr;
-    unsigned int facet_count = 0;
-    FORALLfacets {
-      facet->visitid = facet_count++;
-    }
-    const auto vertex_index = [&](const vertexT* v) {
-      return v->visitid < out.vertex_ids.size() ? static_cast<int>(v->visitid) : -1;
-    };
-    const auto facet_index = [&](const facetT* f) {
-      return f->visitid < facet_count ? static_cast<int>(f->visitid) : -1;
-    };
-    FORALLfacets {
-      if (!ok) {
-        break;
-      }
-      std::array<int, 3> tri{-1, -1, -1};
-      std::array<const double*, 3> pts{};
-      int k = 0;
-      FOREACHvertex_(facet->vertices) {
-        if (k < 3) {
-          tri[k] = vertex_index(vertex);
-          pts[k] = vertex->point;
-        }
-        ++k;
-      }
-      if (k != 3 || tri[0] < 0 || tri[1] < 0 || tri[2] < 0) {
-        ok = false;  // "QJ" output is simplicial; anything else is unexpected
-        break;
-      }
-      const Eigen::Vector3d n(facet->normal[0], facet->normal[1], facet->normal[2]);
-      // Orient the triangle by the facet's outward normal (on qhull's joggled coordinates,
-      // where the normal was computed).
-      const Eigen::Map<const Eigen::Vector3d> p0(pts[0]), p1(pts[1]), p2(pts[2]);
-      if ((p1 - p0).cross(p2 - p0).dot(n) < 0.0) {
-        std::swap(tri[1], tri[2]);
-      }
-      std::array<int, 3> adjacent{-1, -1, -1};
-      facetT* neighbor = nullptr;
-      facetT** neighborp = nullptr;
-      int m = 0;
-      FOREACHneighbor_(facet) {
-        if (m < 3) {
-          adjacent[m] = facet_index(neighbor);
-        }
-        ++m;
-      }
-      if (m != 3 || adjacent[0] < 0 || adjacent[1] < 0 || adjacent[2] < 0) {
-        ok = false;
-        break;
-      }
-      out.triangles.push_back(tri);
-      out.planes.push_back({n.normalized(), facet->offset});
-      out.neighbors.push_back(adjacent);
-    }
-  }
-
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0;
-  int totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
-  return ok && out.triangles.size() >= 4;
-}
-
-// A convex polyhedron triangulated by qhull has coplanar triangles (two per cube face): keep
-// one plane per flat face so contains()/clipSegment() test fewer half-spaces. Triangles of one
-// face are connected through neighbours with (to joggle level) the same plane, so a union-find
-// over neighbour pairs finds the faces in linear time.
+// A triangulated convex polyhedron has coplanar triangles (two per cube face): keep one plane
+// per flat face so contains()/clipSegment() test fewer half-spaces. Triangles of one face are
+// connected through neighbours with (to grid rounding) the same plane, so a union-find over
+// neighbour pairs finds the faces in linear time.
 // Written into `unique` (previous contents replaced).
 void facePlanes(HullScratch& raw, double scale, std::vector<ConvexPolyhedron::Plane>& unique) {
   constexpr double kNormalTol = 1e-9;
@@ -162,8 +50,8 @@ double coordinateScale(const Eigen::AlignedBox3d& box) {
   return std::max({1.0, box.min().cwiseAbs().maxCoeff(), box.max().cwiseAbs().maxCoeff()});
 }
 
-// Inward margin that makes "interior" robust to qhull's joggle: a segment lying in a face
-// must not count as cutting the solid.
+// Inward margin that makes "interior" robust to the hull's grid rounding: a segment lying in a
+// face must not count as cutting the solid.
 double interiorMargin(const Eigen::AlignedBox3d& box) { return 1e-9 * coordinateScale(box); }
 
 }  // namespace
@@ -196,21 +84,16 @@ bool ConvexPolyhedron::build(std::span<const Eigen::Vector3d> points, HullScratc
       points.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) {
     return false;
   }
-  std::vector<double>& coords = scratch.coords;
-  coords.clear();
-  coords.reserve(points.size() * 3);
   for (const auto& p : points) {
     if (!p.allFinite()) {
       return false;
     }
-    coords.insert(coords.end(), {p.x(), p.y(), p.z()});
   }
-
-  if (!runQhull(scratch)) {
+  if (!quickhull(points, scratch)) {
     return false;
   }
 
-  // Vertices are the caller's exact input points (qhull's copies are joggled by ~1e-11).
+  // Vertices are the caller's exact input points (the hull decided on their grid copies).
   poly.vertices_.clear();
   poly.vertices_.reserve(scratch.vertex_ids.size());
   for (const int id : scratch.vertex_ids) {
@@ -222,6 +105,7 @@ bool ConvexPolyhedron::build(std::span<const Eigen::Vector3d> points, HullScratc
     poly.box_.extend(v);
   }
   facePlanes(scratch, coordinateScale(poly.box_), poly.planes_);
+  poly.planes_.insert(poly.planes_.end(), scratch.rim_planes.begin(), scratch.rim_planes.end());
 
   // Volume and volume centroid by decomposing into tetrahedra (ref, a, b, c), one per
   // boundary triangle; ref is the vertex mean so the terms stay well conditioned.
@@ -241,7 +125,7 @@ bool ConvexPolyhedron::build(std::span<const Eigen::Vector3d> points, HullScratc
     moment += v * (ref + a + b + c) / 4.0;
   }
   const double diag = poly.box_.diagonal().norm();
-  // A flat (joggled) hull has volume at round-off level; its centroid falls back to the vertex
+  // A flat hull has volume at round-off level; its centroid falls back to the vertex
   // mean, which lies in the plane of the points.
   if (volume > 1e-12 * diag * diag * diag) {
     poly.volume_ = volume;
@@ -274,11 +158,13 @@ std::size_t maxTriangles(std::size_t points) { return points >= 4 ? 2 * points -
 void ConvexPolyhedron::reserve(std::size_t points) {
   reserveGrowing(vertices_, points);
   reserveGrowing(triangles_, maxTriangles(points));
-  reserveGrowing(planes_, maxTriangles(points));
+  // A flat hull's rim planes come on top of its two face planes.
+  reserveGrowing(planes_, std::max(maxTriangles(points), points + 2));
 }
 
 void HullScratch::reserve(std::size_t points) {
-  reserveGrowing(coords, 3 * points);
+  reserveGrowing(rim_planes, points);
+  work.reserve(points);
   reserveGrowing(vertex_ids, points);
   reserveGrowing(triangles, maxTriangles(points));
   reserveGrowing(planes, maxTriangles(points));

@@ -178,7 +178,7 @@ TEST(HullScratch, GivesThePlainHullAndAllocatesNothingOnceGrown) {
   for (int k = 0; k < 400; ++k) points.emplace_back(u(rng), u(rng), u(rng));
   const rt::alloc_counter::Scope scope;
   ASSERT_TRUE(ConvexPolyhedron::fromPoints(points, scratch, hull));
-  EXPECT_EQ(scope.allocations(), 0u);  // qhull's own memory is malloc'd, not counted here
+  EXPECT_EQ(scope.allocations(), 0u);  // operator new and malloc both
 }
 
 // A frontier that is re-observed every period: blobs of scan-like points around the regions,

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "topex/geometry/quickhull.hpp"
+
 #include <array>
 #include <cstddef>
 #include <optional>
@@ -14,8 +16,6 @@
 
 namespace topex {
 
-struct HullScratch;
-
 class ConvexPolyhedron {
  public:
   // Outward plane of one facet: a point x is inside when normal·x + offset <= 0.
@@ -24,13 +24,15 @@ class ConvexPolyhedron {
     double offset = 0.0;
   };
 
-  // Convex hull of `points` through qhull (joggled, so near-flat input still gives a thin hull).
-  // Returns nullopt for fewer than 4 points, non-finite input, or when qhull finds no hull.
+  // Convex hull of `points` (quickhull.hpp: exact on a grid of about 1e-12 of their extent).
+  // Points that all lie in one plane give a flat hull of volume zero, bounded sideways by its
+  // rim's planes. Returns nullopt for fewer than 4 points, non-finite input, or points that all
+  // lie on one line or coincide.
   static std::optional<ConvexPolyhedron> fromPoints(std::span<const Eigen::Vector3d> points);
   // The same hull, bit for bit, written into `out` (its previous contents replaced) with the
-  // working vectors taken from `scratch`: once `scratch` and `out` have held this many points,
-  // no operator new is called (qhull's own working memory is still malloc'd and freed inside the
-  // call). Returns false where the other overload returns nullopt; `out` is then unspecified.
+  // working memory taken from `scratch`: once `scratch` and `out` have held this many points,
+  // nothing is allocated (neither operator new nor malloc). Returns false where the other
+  // overload returns nullopt; `out` is then unspecified.
   static bool fromPoints(std::span<const Eigen::Vector3d> points, HullScratch& scratch,
                          ConvexPolyhedron& out);
   // Room for the hull of up to `points` points (at least doubling the room when it grows), so
@@ -75,12 +77,13 @@ class ConvexPolyhedron {
 
 // Working storage of ConvexPolyhedron::fromPoints, kept by its owner between calls.
 struct HullScratch {
-  std::vector<double> coords;                    // qhull's input, x0 y0 z0 x1 ...
   std::vector<int> vertex_ids;                   // input point index of each hull vertex
   std::vector<std::array<int, 3>> triangles;     // indices into vertex_ids, outward winding
   std::vector<ConvexPolyhedron::Plane> planes;   // one per triangle
-  std::vector<std::array<int, 3>> neighbors;     // triangles across each edge
+  std::vector<std::array<int, 3>> neighbors;     // [t][i]: across edge (t[i], t[(i + 1) % 3])
+  std::vector<ConvexPolyhedron::Plane> rim_planes;  // a flat hull's sides, which no triangle faces
   std::vector<int> parent;                       // union-find over the triangles' planes
+  QuickhullWork work;
 
   // Room for the hull of up to `points` points (at least doubling the room when it grows).
   void reserve(std::size_t points);
