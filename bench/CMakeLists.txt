@@ -14,9 +14,11 @@ target_link_libraries(bench_mapping PRIVATE topex_mapping topex_sim topex_octoma
   benchmark::benchmark)
 topex_set_warnings(bench_mapping)
 
-add_executable(bench_core bench_core.cpp)
+# With qhull, the reference hull of tests/geometry, to compare ours against.
+add_executable(bench_core bench_core.cpp ${PROJECT_SOURCE_DIR}/tests/geometry/qhull_reference.cpp)
+target_include_directories(bench_core PRIVATE ${PROJECT_SOURCE_DIR}/tests/geometry)
 target_link_libraries(bench_core PRIVATE topex_planning topex_graph topex_frontier topex_mapping
-  topex_sim benchmark::benchmark)
+  topex_sim Qhull::qhull_r benchmark::benchmark)
 topex_set_warnings(bench_core)
 
 # The threaded pipelines on a replayed full-rate scan stream, serial and staged side by side.

@@ -1,6 +1,6 @@
 // The core's per-planning-step pieces on maps built from simulated LiDAR scans: the coverage
-// polyhedron (§IV-A.1), DER clustering (Alg. 1) and cylinder A* (§IV-B). Single-threaded: run
-// under `taskset -c 0`.
+// polyhedron (§IV-A.1), its hull alone against qhull's, DER clustering (Alg. 1) and cylinder A*
+// (§IV-B). Single-threaded: run under `taskset -c 0`.
 //
 // The cave maps come from the default procedural cave flown 20 m along its first tunnel at
 // 0.75 m/s with config/default.yaml's sensor at 10 Hz, replaying what Explorer::step does up to
@@ -11,7 +11,9 @@
 
 #include "topex/frontier/der_set.hpp"
 #include "topex/frontier/frontier_points.hpp"
+#include "topex/geometry/fibonacci_sphere.hpp"
 #include "topex/geometry/polyhedron_set.hpp"
+#include "topex/geometry/quickhull.hpp"
 #include "topex/graph/cylinder_astar.hpp"
 #include "topex/mapping/coverage_polyhedron.hpp"
 #include "topex/mapping/occupancy_map.hpp"
@@ -20,6 +22,7 @@
 #include "topex/sim/lidar_simulator.hpp"
 #include "topex/sim/voxel_world.hpp"
 #include "cave_flight.hpp"
+#include "qhull_reference.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -186,6 +189,37 @@ void BM_CoveragePolyhedron(benchmark::State& state) {
   state.counters["rays"] = builder.params().num_rays;
 }
 
+// The hull alone of each coverage polyhedron's points (the ray ends cast at setup), with a warm
+// scratch: 0 our Quickhull (ConvexPolyhedron::fromPoints's), 1 qhull "QJ" as it ran before, the
+// reference kept in tests/geometry. Both write the same HullScratch triangles and planes.
+void BM_CoverageHull(benchmark::State& state) {
+  const Snapshot& f = scenes->flown;
+  const topex::CoverageParams params = topex::ExplorerParams{}.coverage;
+  const std::vector<Vector3d> directions = topex::fibonacciSphere(params.num_rays);
+  std::vector<std::vector<Vector3d>> inputs;
+  for (const Vector3d& p : f.coverage_sites) {
+    std::vector<Vector3d>& points = inputs.emplace_back(1, p);
+    for (const Vector3d& d : directions) {
+      points.push_back(f.map->castRay(p, d, params.coverage_range).end);
+    }
+  }
+  topex::HullScratch scratch;
+  scratch.reserve(inputs.front().size());
+  const bool ours = state.range(0) == 0;
+  std::size_t i = 0;
+  double vertices = 0.0;
+  for (auto _ : state) {
+    const std::vector<Vector3d>& points = inputs[i++ % inputs.size()];
+    const bool ok = ours ? topex::quickhull(points, scratch)
+                         : topex::test::qhullReference(points, scratch);
+    if (!ok) fail("a coverage hull failed");
+    vertices += static_cast<double>(scratch.vertex_ids.size());
+    benchmark::DoNotOptimize(scratch.planes.data());
+  }
+  state.counters["points"] = static_cast<double>(inputs.front().size());
+  state.counters["vertices"] = benchmark::Counter(vertices, benchmark::Counter::kAvgIterations);
+}
+
 // Alg. 1 on one planning step's frontier batch, from a fresh copy of the regions each time.
 void BM_DerUpdate(benchmark::State& state) {
   const Snapshot& s = state.range(0) == 0 ? scenes->first : scenes->flown;
@@ -226,6 +260,8 @@ void BM_CylinderAstar(benchmark::State& state) {
 }
 
 BENCHMARK(BM_CoveragePolyhedron)->Unit(benchmark::kMillisecond);
+// 0: ours; 1: qhull.
+BENCHMARK(BM_CoverageHull)->ArgName("qhull")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 // 0: the first step (empty set); 1: after 20 m of flight.
 BENCHMARK(BM_DerUpdate)->ArgName("after_20m")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 // 0: cave tunnel, start to 20 m along; 1: free hall, 20 m; 2: hall with the wall and side gap.
