@@ -194,21 +194,21 @@ void FcLinkThread::receive(rt::TimePoint now) {
 void FcLinkThread::applyPlan(const PlanMessage& plan) {
   // No path: hold where the planner last saw the vehicle (the link has no pose of its own
   // when the simulator is the sensor, and must not stream nothing).
-  const Carrot c = carrotAlong(plan.plan.path, plan.pose.position, plan.pose.yaw,
+  const Carrot c = carrotAlong(plan.waypoints(), plan.pose.position, plan.pose.yaw,
                                config_.fc.setpoint_lookahead);
   if (link_.setGoal(c.position, c.yaw)) {
     pending_ = true;
     pending_origin_ = plan.origin;
   }
-  if (plan.plan.status != last_status_) {
-    if (plan.plan.status == PlannerStatus::Exploring && last_status_ == PlannerStatus::Starting) {
+  if (plan.status != last_status_) {
+    if (plan.status == PlannerStatus::Exploring && last_status_ == PlannerStatus::Starting) {
       status(mav::kSeverityInfo, "topex: exploration started");
       logger_->info("exploration started");
-    } else if (plan.plan.status == PlannerStatus::Complete) {
+    } else if (plan.status == PlannerStatus::Complete) {
       status(mav::kSeverityNotice, "topex: exploration complete");
       logger_->info("exploration complete: no reachable frontier remains");
     }
-    last_status_ = plan.plan.status;
+    last_status_ = plan.status;
   }
 }
 

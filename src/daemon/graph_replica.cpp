@@ -19,7 +19,9 @@ void GraphReplica::reset(const std::shared_ptr<const TopologicalGraph>& graph, i
 
 void GraphReplica::reset(const TopologicalGraph& graph, int current_node, std::uint64_t applied) {
   source_.reset();
-  graph_ = graph;
+  // Not operator=: copying a map of maps rebuilds every inner map's nodes, about a hundred
+  // allocations a period on the planning thread; assign keeps the nodes of the ids both have.
+  graph_.assign(graph);
   current_node_ = current_node;
   applied_ = std::max(applied_, applied);
   while (!pending_.empty() && pending_.front().seq <= applied_) pending_.pop_front();

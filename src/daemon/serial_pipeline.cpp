@@ -156,12 +156,21 @@ std::optional<ExplorerState> SerialPipeline::finalState() {
 
 void SerialPipeline::publish(const PlanOutput& plan, const ScanMessage& scan) {
   if (plan.path_changed) ++path_version_;
-  PlanMessage message{plan, scan.pose, scan.stamp, scan.seq, path_version_};
+  PlanMessage message;
+  message.status = plan.status;
+  message.path = plans_.share(plan.path);
+  message.path_changed = plan.path_changed;
+  message.goal = plan.goal;
+  message.mode = modeCode(plan.mode);
+  message.pose = scan.pose;
+  message.origin = scan.stamp;
+  message.scan_seq = scan.seq;
+  message.path_version = path_version_;
+  mode_code_.store(static_cast<std::uint8_t>(message.mode), std::memory_order_relaxed);
   plans_.push(std::move(message));
   plans_out_.fetch_add(1, std::memory_order_relaxed);
 
   last_mode_ = plan.mode;
-  mode_code_.store(static_cast<std::uint8_t>(modeCode(plan.mode)), std::memory_order_relaxed);
   status_.store(static_cast<int>(plan.status), std::memory_order_relaxed);
   const TopologicalGraph& graph = *explorer_.graph();
   coverage_nodes_.store(graph.numNodes(NodeKind::Coverage), std::memory_order_relaxed);
@@ -186,6 +195,7 @@ PipelineStats SerialPipeline::stats() const {
   s.rings.push_back({"scans", scans_.pushed(), scans_.dropped(), scans_.capacity(),
                      policyName(scans_.policy())});
   plans_.appendStats(s.rings);
+  s.plan_paths = plans_.pathStats();
   if (thread_) s.threads.push_back(thread_->applied());
   s.status = statusName(static_cast<PlannerStatus>(status_.load(std::memory_order_relaxed)));
   if (has_goal_.load(std::memory_order_acquire)) {

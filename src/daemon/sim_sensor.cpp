@@ -99,18 +99,18 @@ void SimSensor::tick(rt::TimePoint now) {
     holding_ = hold;
     if (hold) {
       vehicle_.clearPath();
-    } else if (!plan_.plan.path.empty()) {
+    } else if (!plan_.waypoints().empty()) {
       // Take the path up again from where the vehicle stopped, not from its first waypoint.
-      vehicle_.setPath(remainingPath(plan_.plan.path, vehicle_.position()));
+      vehicle_.setPath(remainingPath(plan_.waypoints(), vehicle_.position()));
     }
   }
   if (!hold && pipeline_.latestPlan(PlanReader::Sensor, plan_) &&
       plan_.path_version != applied_version_) {
     applied_version_ = plan_.path_version;
-    if (plan_.plan.path.empty()) {
+    if (plan_.waypoints().empty()) {
       vehicle_.clearPath();
     } else {
-      vehicle_.setPath(plan_.plan.path);
+      vehicle_.setPath(plan_.waypoints());
     }
     paths_applied_.fetch_add(1, std::memory_order_relaxed);
   }

@@ -77,6 +77,9 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       graph_snapshots_(kGraphRing + 3, TopologicalGraph{}),
       planner_(explorer) {
   map_snapshots_.attach(map_);
+  // Room for the longest mode name, so that taking the planner's never allocates.
+  last_mode_.reserve(32);
+  sent_path_.reserve(PlanEdges::kReservedWaypoints);
 }
 
 StagedPipeline::~StagedPipeline() { stop(); }
@@ -395,37 +398,41 @@ std::optional<ExplorerState> StagedPipeline::finalState() {
 }
 
 void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64_t seq) {
-  PlanOutput plan;
+  PlanMessage message;
   // As in lock-step: any re-plan counts as a change; trimming passed waypoints does not.
-  plan.path_changed = planner_.path() != sent_path_;
+  message.path_changed = planner_.path() != sent_path_;
   planner_.trimPassed(pose.position);
   sent_path_ = planner_.path();
-  plan.status = status_;
-  plan.path = planner_.path();
-  if (!plan.path.empty()) plan.goal = plan.path.back();
-  plan.mode = planner_.mode();
+  message.status = status_;
+  const PlanPath* path = &planner_.path();
+  if (!path->empty()) message.goal = path->back();
+  last_mode_ = planner_.mode();
   if (home_.active()) {
     // The planner keeps its goal for later; the way home is what the vehicle flies now.
     home_.trim(pose.position);
-    plan.path = home_.path();
-    plan.goal = home_.home();
-    plan.mode = "home";
-    plan.path_changed = home_changed_;
+    path = &home_.path();
+    message.goal = home_.home();
+    last_mode_ = "home";
+    message.path_changed = home_changed_;
   } else if (home_changed_) {
-    plan.path_changed = true;  // back to exploring: the planner's path again
+    message.path_changed = true;  // back to exploring: the planner's path again
   }
   home_changed_ = false;
-  if (plan.path_changed) ++path_version_;
+  if (message.path_changed) ++path_version_;
+  message.path = plans_.share(*path);
+  message.mode = modeCode(last_mode_);
+  message.pose = pose;
+  message.origin = origin;
+  message.scan_seq = seq;
+  message.path_version = path_version_;
 
-  status_out_.store(static_cast<int>(plan.status), std::memory_order_relaxed);
-  if (plan.goal) {
-    for (int k = 0; k < 3; ++k) goal_[k].store((*plan.goal)[k], std::memory_order_relaxed);
+  status_out_.store(static_cast<int>(message.status), std::memory_order_relaxed);
+  if (message.goal) {
+    for (int k = 0; k < 3; ++k) goal_[k].store((*message.goal)[k], std::memory_order_relaxed);
   }
-  has_goal_.store(plan.goal.has_value(), std::memory_order_release);
-  last_mode_ = plan.mode;
-  mode_code_.store(static_cast<std::uint8_t>(modeCode(plan.mode)), std::memory_order_relaxed);
+  has_goal_.store(message.goal.has_value(), std::memory_order_release);
+  mode_code_.store(static_cast<std::uint8_t>(message.mode), std::memory_order_relaxed);
 
-  PlanMessage message{std::move(plan), pose, origin, seq, path_version_};
   plans_.push(std::move(message));
   plans_out_.fetch_add(1, std::memory_order_relaxed);
 }
@@ -455,6 +462,7 @@ PipelineStats StagedPipeline::stats() const {
   ring("poses", poses_);
   ring("edits", edits_);
   plans_.appendStats(s.rings);
+  s.plan_paths = plans_.pathStats();
   for (const auto& thread : threads_) {
     if (thread) s.threads.push_back(thread->applied());
   }

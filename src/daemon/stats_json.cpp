@@ -62,6 +62,11 @@ nlohmann::json makeStats(const StatsInputs& in) {
                         {"points_each", in.pipeline.point_buffer_points},
                         {"takes", in.pipeline.point_buffer_takes},
                         {"misses", in.pipeline.point_buffer_misses}};
+  const PlanPathStats& pp = in.pipeline.plan_paths;
+  j["plan_paths"] = {{"buffers", pp.buffers},     {"waypoints_each", pp.reserved_waypoints},
+                     {"reshared", pp.reshared},   {"refreshed", pp.refreshed},
+                     {"grown", pp.grown},         {"copied", pp.copied},
+                     {"longest", pp.longest}};
   if (const std::optional<MapSnapshotStats>& m = in.pipeline.map_snapshots) {
     j["map_snapshots"] = {{"published", m->published},         {"cells_copied", m->cells_copied},
                           {"nodes_created", m->nodes_created}, {"copies_no_buffer", m->copies_no_buffer},

@@ -142,16 +142,23 @@ bool GoalPlanner::legClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                               params_.path.body_radius, p, params_.path.body_range);
 }
 
-bool GoalPlanner::polylineClear(const std::vector<Eigen::Vector3d>& path,
-                             const Eigen::Vector3d& p) const {
-  for (size_t i = 1; i < path.size(); ++i) {
-    if (!segmentClear(path[i - 1], path[i], p)) return false;
+bool GoalPlanner::polylineClear(std::span<const Eigen::Vector3d> path, const Eigen::Vector3d& p,
+                                const Eigen::Vector3d* from) const {
+  const size_t lead = from != nullptr ? 1 : 0;
+  const auto at = [&](size_t i) -> const Eigen::Vector3d& {
+    return i < lead ? *from : path[i - lead];
+  };
+  const size_t n = path.size() + lead;
+  for (size_t i = 1; i < n; ++i) {
+    const Eigen::Vector3d& a = at(i - 1);
+    const Eigen::Vector3d& b = at(i);
+    if (!segmentClear(a, b, p)) return false;
     // A hop from where the robot hovers to its path's first point is where it already is: its
     // slope is the hover's jitter, and calling it a climb into the unknown held a robot beside
     // an unseen rock in place, re-planning every period (cave seed 3).
-    if (i == 1 && (path[1] - path[0]).norm() < kSkipNearRobot) continue;
+    if (i == 1 && (b - a).norm() < kSkipNearRobot) continue;
     // Climbs and descents need known space round the body (see CylinderAstarParams).
-    if (steepThroughUnknown(*map_, path[i - 1], path[i], params_.path.unknown_max_slope_deg,
+    if (steepThroughUnknown(*map_, a, b, params_.path.unknown_max_slope_deg,
                             params_.path.body_radius, p, params_.path.body_range)) {
       return false;
     }
@@ -163,16 +170,12 @@ bool GoalPlanner::flyable(const Path& path, const Eigen::Vector3d& p) const {
   // A path the re-check would call blocked at once would be re-planned every period, and the
   // robot would dither in place: such a path counts as no path.
   if (!path.found()) return false;
-  std::vector<Eigen::Vector3d> ahead{p};
-  ahead.insert(ahead.end(), path.waypoints.begin(), path.waypoints.end());
-  return polylineClear(ahead, p);
+  return polylineClear(path.waypoints, p, &p);
 }
 
 bool GoalPlanner::pathBlocked(const Eigen::Vector3d& p) const {
   if (path_.empty()) return false;
-  std::vector<Eigen::Vector3d> ahead{p};
-  ahead.insert(ahead.end(), path_.begin(), path_.end());
-  return !polylineClear(ahead, p);
+  return !polylineClear(path_, p, &p);
 }
 
 std::vector<Eigen::Vector3d> GoalPlanner::shortcut(std::vector<Eigen::Vector3d> path,

@@ -39,8 +39,8 @@ TEST(SerialPipeline, PlansEveryScanAtTheSensorRateAndFeedsBothReaders) {
   EXPECT_EQ(sim.scan_seq, 4u);
   EXPECT_FALSE(pipeline.latestPlan(PlanReader::FcLink, fc)) << "each plan is taken once";
   EXPECT_GE(fc.path_version, 1u) << "the first plan set a path";
-  EXPECT_FALSE(fc.plan.path.empty());
-  EXPECT_EQ(pipeline.stats().mode, fc.plan.mode) << "the mode, read while the thread runs";
+  EXPECT_FALSE(fc.waypoints().empty());
+  EXPECT_EQ(pipeline.stats().mode, modeName(fc.mode)) << "the mode, read while the thread runs";
   EXPECT_FALSE(pipeline.stats().mode.empty());
   pipeline.stop();
   const PipelineStats s = pipeline.stats();

@@ -57,9 +57,9 @@ TEST(StagedPipeline, EveryStageRunsOnItsThreadAndPlansReachBothReaders) {
   }, 5s)) << "plans of scans " << fc.scan_seq << " and " << sim.scan_seq;
   EXPECT_EQ(fc.scan_seq, kScans - 1) << "keep-latest: the plan trimmed at the newest pose";
   EXPECT_EQ(sim.scan_seq, kScans - 1);
-  EXPECT_FALSE(fc.plan.path.empty()) << "the start of the cave has frontiers to fly to";
+  EXPECT_FALSE(fc.waypoints().empty()) << "the start of the cave has frontiers to fly to";
   EXPECT_GE(fc.path_version, 1u);
-  EXPECT_EQ(pipeline.stats().mode, fc.plan.mode) << "the mode, read while the stages run";
+  EXPECT_EQ(pipeline.stats().mode, modeName(fc.mode)) << "the mode, read while the stages run";
   EXPECT_FALSE(pipeline.stats().mode.empty());
   pipeline.stop();
 

@@ -28,6 +28,19 @@ struct RingStats {
   std::string policy;
 };
 
+// The plan paths' buffers (plan_edges.hpp): how many, the waypoints each holds from start-up,
+// plans that sent the last path again, that refreshed a free buffer, that grew one (allocated),
+// and that found none free (allocated a copy); the most waypoints a plan held.
+struct PlanPathStats {
+  std::size_t buffers = 0;
+  std::size_t reserved_waypoints = 0;
+  std::uint64_t reshared = 0;
+  std::uint64_t refreshed = 0;
+  std::uint64_t grown = 0;
+  std::uint64_t copied = 0;
+  std::size_t longest = 0;
+};
+
 // What the pipeline did. Counters are live; the exploration fields are complete after stop().
 struct PipelineStats {
   std::string kind;                 // "serial", "staged"
@@ -53,6 +66,7 @@ struct PipelineStats {
   std::size_t point_buffer_points = 0;
   std::uint64_t point_buffer_takes = 0;
   std::uint64_t point_buffer_misses = 0;
+  PlanPathStats plan_paths;
   // The staged pipeline's map snapshots (map_snapshots.hpp); absent for the serial one.
   std::optional<MapSnapshotStats> map_snapshots;
 };
@@ -86,11 +100,5 @@ class Pipeline {
 };
 
 const char* statusName(PlannerStatus status) noexcept;
-
-// The planner's mode as a number, so the thread that plans can publish it in an atomic (no
-// lock, no string copy) for stats() read from any thread while running.
-enum class ModeCode : std::uint8_t { None = 0, Local, Global, GlobalUncertain, Home, Other };
-ModeCode modeCode(const std::string& mode) noexcept;
-const char* modeName(ModeCode code) noexcept;  // "" for None
 
 }  // namespace topex::daemon

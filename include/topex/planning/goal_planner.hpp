@@ -12,6 +12,7 @@
 
 #include <map>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -58,7 +59,10 @@ class GoalPlanner {
   bool flyable(const Path& path, const Eigen::Vector3d& p) const;
   bool legClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p,
                 bool unknown_is_free) const;
-  bool polylineClear(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) const;
+  // `from`, when given, is the polyline's first point, ahead of `path`: the re-check of the
+  // path from where the robot is, without a copy of the path each period.
+  bool polylineClear(std::span<const Eigen::Vector3d> path, const Eigen::Vector3d& p,
+                     const Eigen::Vector3d* from = nullptr) const;
   bool segmentClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                     const Eigen::Vector3d& p) const;
   std::vector<Eigen::Vector3d> shortcut(std::vector<Eigen::Vector3d> path,
