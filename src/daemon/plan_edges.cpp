@@ -1,5 +1,7 @@
 #include "topex/daemon/plan_edges.hpp"
 
+#include "topex/daemon/pool_reserve.hpp"
+
 #include <bit>
 #include <utility>
 
@@ -28,14 +30,7 @@ PlanEdges::PlanEdges(const DaemonConfig& config) : paths_(pathBuffers(config), P
     if (static_cast<PlanReader>(i) == PlanReader::Sensor && config.sensor != "sim") continue;
     rings_[i] = std::make_unique<rt::PolicyRing<PlanMessage>>(config.plans.capacity, config.plans.policy);
   }
-  // The pool copies an empty prototype, which keeps no capacity: each buffer is reserved here,
-  // all of them taken at once so that each is a different one.
-  std::vector<std::shared_ptr<PlanPath>> all;
-  all.reserve(paths_.buffers());
-  while (std::shared_ptr<PlanPath> b = paths_.takeFree()) {
-    b->reserve(kReservedWaypoints);
-    all.push_back(std::move(b));
-  }
+  reserveEach(paths_, [](PlanPath& path) { path.reserve(kReservedWaypoints); });
 }
 
 std::shared_ptr<const PlanPath> PlanEdges::share(const PlanPath& path) {

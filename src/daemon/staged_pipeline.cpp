@@ -1,5 +1,6 @@
 #include "topex/daemon/staged_pipeline.hpp"
 
+#include "topex/daemon/pool_reserve.hpp"
 #include "topex/planning/planning_due.hpp"
 
 #include <bit>
@@ -32,6 +33,8 @@ constexpr std::size_t kGraphRing = 2;
 // Scans wait here while the DER stage runs a period's Alg. 1: room for most of a second.
 constexpr std::size_t kDerScanRing = 8;
 constexpr std::size_t kEditRing = 256;
+// Regions a period's change lists hold from start-up; a longer list grows its buffer once.
+constexpr std::size_t kChangedRegions = 256;
 
 // Every scan in flight at once holds a point buffer: the sensor's, the scans edge's, ingest's,
 // the DER edge's and the DER stage's; one more so that the sensor finds one while the DER
@@ -73,10 +76,14 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       // Every slot of the ring to the next stage, the one that stage works on, a checkpoint's
       // and the one to fill.
       der_snapshots_(kPeriodRing + 3, DerSet(explorer.der)),
+      // Every slot of the ring to the graph stage, the one it works on and the one to fill.
+      der_updates_(kPeriodRing + 2, DerUpdate{}),
       graph_(explorer.graph, explorer.track_spacing),
       graph_snapshots_(kGraphRing + 3, TopologicalGraph{}),
       planner_(explorer) {
   map_snapshots_.attach(map_);
+  reserveEach(der_updates_, [](DerUpdate& u) { u.changed.reserve(kChangedRegions); });
+  graph_changes_.changed.reserve(kChangedRegions);
   // Room for the longest mode name, so that taking the planner's never allocates.
   last_mode_.reserve(32);
   sent_path_.reserve(PlanEdges::kReservedWaypoints);
@@ -222,12 +229,15 @@ bool StagedPipeline::derStep() {
   }
   if (coverage_.try_pop(der_period_)) {
     const rt::TimePoint start = clock_.now();
-    der_period_.changes = ders_.update(std::move(der_period_.polyhedron), *der_period_.map);
+    std::shared_ptr<DerUpdate> changes = der_updates_.takeFree();
+    if (!changes) changes = std::make_shared<DerUpdate>();  // counted by the pool
+    ders_.update(std::move(der_period_.polyhedron), *der_period_.map, *changes);
     // The graph stage keeps its own copy of the coverage set: the new polyhedron goes along.
     der_period_.polyhedron.reset();
-    if (der_period_.changes.coverage_index >= 0) {
-      der_period_.polyhedron = ders_.coverage()[der_period_.changes.coverage_index];
+    if (changes->coverage_index >= 0) {
+      der_period_.polyhedron = ders_.coverage()[changes->coverage_index];
     }
+    der_period_.changes = std::move(changes);
     if (std::shared_ptr<DerSet> buffer = der_snapshots_.takeFree()) {
       buffer->assign(ders_.ders());
       der_period_.ders = std::move(buffer);
@@ -256,7 +266,8 @@ bool StagedPipeline::graphStep() {
   const rt::TimePoint start = clock_.now();
   PeriodMessage& m = graph_period_;
   // Indices into this stage's own coverage set: a period lost on the way shifts nothing.
-  DerUpdate changes = std::move(m.changes);
+  DerUpdate& changes = graph_changes_;
+  changes.changed.assign(m.changes->changed.begin(), m.changes->changed.end());
   changes.coverage_index = -1;
   if (m.polyhedron) changes.coverage_index = coverage_replica_.add(std::move(*m.polyhedron));
   for (int k = 0; k < m.track_size; ++k) {

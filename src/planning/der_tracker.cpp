@@ -27,7 +27,9 @@ void DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const Occupa
   out.coverage_index = -1;
   out.changed.clear();
   if (polyhedron) {
-    out.changed = ders_.pruneCovered(*polyhedron).changed;
+    // Copied, not moved in: `out.changed` keeps its capacity for the periods after.
+    const DerSet::Pruned pruned = ders_.pruneCovered(*polyhedron);
+    out.changed.assign(pruned.changed.begin(), pruned.changed.end());
     out.coverage_index = coverage_.add(std::move(*polyhedron));
   }
   // Points gathered before the new polyhedron existed may now be covered.

@@ -44,7 +44,9 @@ struct PeriodMessage {
   int track_size = 0;
   // Filled in on the way.
   std::optional<ConvexPolyhedron> polyhedron;   // polyhedron stage: the new coverage polyhedron
-  DerUpdate changes;                            // DER stage
+  // DER stage: the regions the period created or changed, in a buffer of the stage's pool (a
+  // list moved down the chain left the stage's own without capacity, so each period allocated).
+  std::shared_ptr<const DerUpdate> changes;
   std::shared_ptr<const DerSet> ders;           // DER stage: the regions after the update
   bool has_coverage = false;                    // DER stage
   // Set by ingest when a checkpoint is due; each stage adds its part on the way down, and the
@@ -167,9 +169,11 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   PeriodMessage der_period_;
   bool der_degraded_ = false;
   rt::SnapshotPool<DerSet> der_snapshots_;  // the region sets handed to the graph stage
+  rt::SnapshotPool<DerUpdate> der_updates_;  // the periods' lists of changed regions
   // Graph stage only.
   GraphMaintainer graph_;
   PolyhedronSet coverage_replica_;
+  DerUpdate graph_changes_;  // the period's changes, with indices into coverage_replica_
   PeriodMessage graph_period_;
   std::uint64_t edits_applied_ = 0;
   bool relink_requested_ = false;
