@@ -19,12 +19,25 @@ void reserveGrowing(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) v.reserve(std::max(n, 2 * v.capacity()));
 }
 
+// Lexicographic, for sorting points to drop exact copies.
+bool lexicographicLess(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+}
+
 // Union of two regions' points, down-sampled (MergeRegions), left in `scratch.reduced` and its
-// hull in `scratch.merged_hull`; returns false when neither hull exists. Down-sampling two
-// small regions can leave fewer than four points; the raw union is hulled then (and copied to
-// `scratch.reduced`), so a merge never fails on it.
+// hull in `scratch.merged_hull`; returns false when neither hull exists.
+//
+// Down-sampling a region a voxel or two across leaves fewer than four points, too few for a
+// hull. The region is then kept as the corners of the raw union's hull: its own frontier points,
+// all the hull needs, and a checkpoint re-hulls a region from its points. Exact copies among
+// them are dropped, except that a region of copies of one point keeps four (qhull's joggle makes
+// the same tiny hull of them as it made of the cluster). So the region's points stay within the
+// distinct points it was ever given and stop growing when they recur: keeping the raw union, as
+// before, let a region the hovering vehicle saw again each period gain the same points each
+// period, without limit.
 bool mergedPoints(const std::vector<Eigen::Vector3d>& existing,
                   const std::vector<Eigen::Vector3d>& added, double leaf, DerScratch& scratch) {
+  constexpr std::size_t kHullPoints = 4;
   std::vector<Eigen::Vector3d>& all = scratch.merged;
   all.clear();
   all.insert(all.end(), existing.begin(), existing.end());
@@ -33,12 +46,22 @@ bool mergedPoints(const std::vector<Eigen::Vector3d>& existing,
   if (ConvexPolyhedron::fromPoints(scratch.reduced, scratch.qhull, scratch.merged_hull)) {
     return true;
   }
-  if (ConvexPolyhedron::fromPoints(all, scratch.qhull, scratch.merged_hull)) {
-    reserveGrowing(scratch.reduced, all.size());
-    scratch.reduced = all;
-    return true;
+  if (!ConvexPolyhedron::fromPoints(all, scratch.qhull, scratch.merged_hull)) {
+    return false;
   }
-  return false;
+  std::vector<Eigen::Vector3d>& corners = scratch.reduced;
+  const std::vector<Eigen::Vector3d>& vertices = scratch.merged_hull.vertices();
+  reserveGrowing(corners, std::max(vertices.size(), kHullPoints));
+  corners.assign(vertices.begin(), vertices.end());
+  std::sort(corners.begin(), corners.end(), lexicographicLess);
+  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+  for (std::size_t k = 0; corners.size() < kHullPoints; ++k) corners.push_back(corners[k]);
+  // The hull of the points kept, which is the hull a checkpoint makes of them.
+  if (ConvexPolyhedron::fromPoints(corners, scratch.qhull, scratch.merged_hull)) return true;
+  // Not seen: then as before, the raw union and its hull.
+  reserveGrowing(corners, all.size());
+  corners = all;
+  return ConvexPolyhedron::fromPoints(corners, scratch.qhull, scratch.merged_hull);
 }
 
 // A merge's result into `region`. Copies, not moves: the region's vectors keep their capacity,

@@ -2,6 +2,8 @@
 // against a new coverage polyhedron.
 #include "der_scenes.hpp"
 
+#include <optional>
+
 namespace topex::test {
 namespace {
 
@@ -85,6 +87,58 @@ TEST(DerUpdate, IsDeterministic) {
     EXPECT_EQ(region.polyhedron.vertices().size(), other->polyhedron.vertices().size());
     EXPECT_LT((region.polyhedron.centroid() - other->polyhedron.centroid()).norm(), 1e-9);
   }
+}
+
+// A hovering vehicle gives a small region the same frontier points every period. A region a
+// voxel across down-samples to one point, too few for a hull; its merge kept the raw union,
+// copies and all, so the region gained the same points every period without limit. Its points
+// must stay bounded and still be the points its hull is made of (a checkpoint re-hulls a region
+// from its points).
+void expectBoundedUnderIdenticalMerges(const std::vector<Eigen::Vector3d>& seen,
+                                       std::size_t at_most) {
+  const OccupancyMap map;
+  DerSet ders;
+  ders.update(seen, map, PolyhedronSet{});
+  ASSERT_EQ(ders.regions().size(), 1u) << "the points make a region to begin with";
+  const int id = ders.regions().begin()->first;
+  std::size_t after_first_merge = 0;
+  for (int period = 1; period <= 60; ++period) {
+    EXPECT_EQ(ders.update(seen, map, PolyhedronSet{}), (std::vector<int>{id}));
+    ASSERT_EQ(ders.regions().size(), 1u);
+    const Der& region = *ders.find(id);
+    if (period == 1) after_first_merge = region.points.size();
+    EXPECT_EQ(region.points.size(), after_first_merge) << "period " << period;
+    ASSERT_LE(region.points.size(), at_most) << "period " << period;
+  }
+  const Der& region = *ders.find(id);
+  const std::optional<ConvexPolyhedron> rehulled = ConvexPolyhedron::fromPoints(region.points);
+  ASSERT_TRUE(rehulled.has_value());
+  EXPECT_EQ(rehulled->vertices(), region.polyhedron.vertices());
+  EXPECT_EQ(rehulled->centroid(), region.polyhedron.centroid());
+  for (const Eigen::Vector3d& p : seen) {
+    EXPECT_LT((region.polyhedron.centroid() - p).norm(), 0.2) << "still where it was seen";
+  }
+}
+
+TEST(DerUpdate, RegionOfOneVoxelSeenEveryPeriodStaysBounded) {
+  // The corners of a 0.1 m octahedron, inside one 0.5 m voxel: six distinct points, all of
+  // them corners of the hull.
+  const Eigen::Vector3d c(10.25, 10.25, 10.25);
+  std::vector<Eigen::Vector3d> seen;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double s : {-0.05, 0.05}) {
+      Eigen::Vector3d p = c;
+      p[axis] += s;
+      seen.push_back(p);
+    }
+  }
+  expectBoundedUnderIdenticalMerges(seen, seen.size());
+}
+
+TEST(DerUpdate, RegionOfCopiesOfOnePointSeenEveryPeriodStaysBounded) {
+  // The held cave's case: a scan's frontier point seen by every scan of the period.
+  const std::vector<Eigen::Vector3d> seen(5, Eigen::Vector3d(3.3, -1.7, 2.1));
+  expectBoundedUnderIdenticalMerges(seen, 4);
 }
 
 // ---- pruneCovered ----------------------------------------------------------------------------
