@@ -2,12 +2,10 @@
 // cave (the map stops growing within seconds) while every scan still goes through the whole
 // pipeline, a plan is made every period and the link streams setpoints. Between two instants in
 // that steady state, the stage threads this test names allocate nothing: the sensor, the ingest
-// stage (scan insertion and the period's map snapshot) and the flight-controller link. The
-// planning-side stages (polyhedron, DER, graph, planning) run the core algorithms, which still
-// allocate their working memory; their counts are printed for bench/RESULTS.md, not asserted.
+// stage (scan insertion and the period's map snapshot), the polyhedron, DER and planning stages
+// and the flight-controller link. Every stage thread's counts are printed for bench/RESULTS.md.
 // (The DER stage's per-scan frontier extraction, DerTracker::addScan, reuses its scratch and
-// allocates nothing once grown, tests/frontier/test_frontier_scratch_alloc.cpp; what the DER
-// thread still allocates is its period's DerSet::update, the clustering of Alg. 1.)
+// allocates nothing once grown, tests/frontier/test_frontier_scratch_alloc.cpp.)
 //
 // This executable is linked with topex_rt_alloc_counter, which replaces operator new and
 // delete with counting versions and reads every thread's counts by its name.
@@ -226,10 +224,17 @@ TEST(AllocSteadyState, StagedPipelineStageThreadsAllocateNothing) {
   d.stop();
   ASSERT_GT(d.scansInWindow(), static_cast<std::uint64_t>(5 * window)) << "scans flowed";
   EXPECT_LT(d.sim().stats().distance_m, 0.5) << "held: the map must stop growing";
+  // DER: Alg. 1 on the tracker's scratch, the changes in a pooled list, no region growing;
+  // planning: the replica refreshed in place, the plan's path in a pooled buffer.
+  expectAllocationFree(figures, {"topex-der", "topex-plan"});
   expectAllocationFree(figures, {"topex-sim", "topex-ingest", "topex-poly", "topex-fc"});
   const PipelineStats s = d.pipeline().stats();
   EXPECT_EQ(s.point_buffer_misses, 0u) << "every scan's points in a recycled buffer";
   EXPECT_GT(s.point_buffer_takes, 0u);
+  // Every plan's path in a pooled buffer; the held vehicle's unchanged path sent again in one.
+  EXPECT_EQ(s.plan_paths.copied, 0u);
+  EXPECT_EQ(s.plan_paths.grown, 0u);
+  EXPECT_GT(s.plan_paths.reshared, 0u);
   // The snapshots went down the chain in reused buffers, none copied for want of one.
   const StagedPipeline& p = *d.staged();
   EXPECT_EQ(p.mapSnapshotStats().copies_no_buffer, 0u);
