@@ -58,7 +58,8 @@ bool mergedPoints(const std::vector<Eigen::Vector3d>& existing,
   for (std::size_t k = 0; corners.size() < kHullPoints; ++k) corners.push_back(corners[k]);
   // The hull of the points kept, which is the hull a checkpoint makes of them.
   if (ConvexPolyhedron::fromPoints(corners, scratch.qhull, scratch.merged_hull)) return true;
-  // Not seen: then as before, the raw union and its hull.
+  // qhull refusing a subset of points it has just hulled would leave the merge without a hull;
+  // the raw union then, as before, rather than a merge that fails.
   reserveGrowing(corners, all.size());
   corners = all;
   return ConvexPolyhedron::fromPoints(corners, scratch.qhull, scratch.merged_hull);

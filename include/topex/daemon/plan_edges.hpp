@@ -30,8 +30,9 @@ namespace topex::daemon {
 
 class PlanEdges {
  public:
-  // Waypoints each path buffer holds from start-up, well above the longest plan of the cave,
-  // mine and tunnel runs (docs/allocation.md); a longer path grows its buffer once.
+  // Waypoints each path buffer holds from start-up: over ten times the longest plan (after the
+  // line-of-sight shortcut) of 900 s lock-step runs of the cave, mine and tunnel, seeds 1, 2 and
+  // 11 (20 waypoints); a longer path grows its buffer once, counted.
   static constexpr std::size_t kReservedWaypoints = 256;
 
   explicit PlanEdges(const DaemonConfig& config);
