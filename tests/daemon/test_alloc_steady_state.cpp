@@ -1,14 +1,15 @@
 // STYLE.md rule 7 checked on the running daemon's threads: the simulated vehicle is held in the
 // cave (the map stops growing within seconds) while every scan still goes through the whole
 // pipeline, a plan is made every period and the link streams setpoints. Between two instants in
-// that steady state, the stage threads this test names allocate nothing: the sensor, the ingest
-// stage (scan insertion and the period's map snapshot), the polyhedron, DER and planning stages
-// and the flight-controller link. Every stage thread's counts are printed for bench/RESULTS.md.
-// (The DER stage's per-scan frontier extraction, DerTracker::addScan, reuses its scratch and
-// allocates nothing once grown, tests/frontier/test_frontier_scratch_alloc.cpp.)
+// that steady state, every stage thread of the staged pipeline allocates nothing: the sensor,
+// the ingest stage (scan insertion and the period's map snapshot), the polyhedron, DER, graph and
+// planning stages and the flight-controller link. The serial pipeline's single planning thread
+// (the latency baseline) is printed, not asserted. Every stage thread's counts are printed for
+// bench/RESULTS.md.
 //
-// This executable is linked with topex_rt_alloc_counter, which replaces operator new and
-// delete with counting versions and reads every thread's counts by its name.
+// This executable is linked with topex_rt_alloc_counter, which replaces operator new and delete
+// and, outside sanitizer builds, the C allocation functions (so C libraries' working memory
+// counts too) with counting versions, and reads every thread's counts by its name.
 
 #include <gtest/gtest.h>
 

@@ -135,10 +135,18 @@ TEST(DerUpdate, RegionOfOneVoxelSeenEveryPeriodStaysBounded) {
   expectBoundedUnderIdenticalMerges(seen, seen.size());
 }
 
-TEST(DerUpdate, RegionOfCopiesOfOnePointSeenEveryPeriodStaysBounded) {
-  // The held cave's case: a scan's frontier point seen by every scan of the period.
+TEST(DerUpdate, CopiesOfOnePointSeenEveryPeriodMakeNoRegion) {
+  // The held cave's case before the hull had exact predicates: a scan's frontier point seen by
+  // every scan of the period made a region (qhull's joggle gave a speck of a hull), which then
+  // gained the same points every period. A point has no hull: no region forms, and nothing
+  // accumulates however often it is seen.
+  const OccupancyMap map;
+  DerSet ders;
   const std::vector<Eigen::Vector3d> seen(5, Eigen::Vector3d(3.3, -1.7, 2.1));
-  expectBoundedUnderIdenticalMerges(seen, 4);
+  for (int period = 0; period < 60; ++period) {
+    ders.update(seen, map, PolyhedronSet{});
+    ASSERT_TRUE(ders.regions().empty()) << "period " << period;
+  }
 }
 
 // ---- pruneCovered ----------------------------------------------------------------------------
