@@ -1,6 +1,7 @@
 #include "topex/graph/cylinder_astar.hpp"
 
 #include "../mapping/synthetic_world.hpp"
+#include "hall_maps.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,51 +17,8 @@ using Eigen::Vector3d;
 using test::Box;
 using test::SyntheticWorld;
 
-// A 26 m × 12 m × 3.2 m hall along x; the axis of every query is y = z = 0.
-SyntheticWorld hall() { return {{Vector3d(-3, -6, -1.6), Vector3d(23, 6, 1.6)}, {}, true}; }
 
-// The hall with a wall across it at x = 10 and a 2 m gap at y ∈ [2.6, 4.6].
-SyntheticWorld hallWithGap() {
-  SyntheticWorld w = hall();
-  w.solids.push_back({Vector3d(9.8, -6, -1.6), Vector3d(10.2, 2.6, 1.6)});
-  w.solids.push_back({Vector3d(9.8, 4.6, -1.6), Vector3d(10.2, 6, 1.6)});
-  return w;
-}
-
-std::unique_ptr<OccupancyMap> scanned(const SyntheticWorld& world, std::vector<double> xs,
-                                      const MapParams& params = {}) {
-  auto map = std::make_unique<OccupancyMap>(params);
-  const auto dirs = test::sphereDirections(10000);
-  for (double x : xs) {
-    for (double y : {-3.0, 0.0, 3.6}) {
-      const Vector3d o(x, y, 0.05);
-      map->insertScan(world.scan(o, dirs), o);
-    }
-  }
-  return map;
-}
-
-class CylinderAstarTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    open_ = scanned(hall(), {0, 4, 8, 12, 16, 20}).release();
-    gap_ = scanned(hallWithGap(), {0, 4, 8, 12, 16, 20}).release();
-    MapParams short_range;
-    short_range.detection_range = 8.0;
-    partial_ = scanned(hall(), {0, 2}, short_range).release();
-  }
-  static void TearDownTestSuite() {
-    delete open_;
-    delete gap_;
-    delete partial_;
-  }
-  static OccupancyMap* open_;
-  static OccupancyMap* gap_;
-  static OccupancyMap* partial_;
-};
-OccupancyMap* CylinderAstarTest::open_ = nullptr;
-OccupancyMap* CylinderAstarTest::gap_ = nullptr;
-OccupancyMap* CylinderAstarTest::partial_ = nullptr;
+class CylinderAstarTest : public test::HallMapsTest {};
 
 double length(const Path& p) {
   double l = 0.0;

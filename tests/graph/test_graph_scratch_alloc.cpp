@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../mapping/synthetic_world.hpp"
+#include "hall_maps.hpp"
 #include "topex/frontier/der_set.hpp"
 #include "topex/geometry/convex_polyhedron.hpp"
 #include "topex/geometry/polyhedron_set.hpp"
@@ -27,28 +28,6 @@ namespace {
 using Eigen::Vector3d;
 using test::SyntheticWorld;
 
-// A 26 m × 12 m × 3.2 m hall along x, and the same with a wall across it at x = 10 that has a
-// 2 m gap at y ∈ [2.6, 4.6] (a detour of thousands of expansions).
-SyntheticWorld hall() { return {{Vector3d(-3, -6, -1.6), Vector3d(23, 6, 1.6)}, {}, true}; }
-SyntheticWorld hallWithGap() {
-  SyntheticWorld w = hall();
-  w.solids.push_back({Vector3d(9.8, -6, -1.6), Vector3d(10.2, 2.6, 1.6)});
-  w.solids.push_back({Vector3d(9.8, 4.6, -1.6), Vector3d(10.2, 6, 1.6)});
-  return w;
-}
-
-std::unique_ptr<OccupancyMap> scanned(const SyntheticWorld& world, const std::vector<double>& xs,
-                                      const MapParams& params = {}) {
-  auto map = std::make_unique<OccupancyMap>(params);
-  const auto dirs = test::sphereDirections(10000);
-  for (double x : xs) {
-    for (double y : {-3.0, 0.0, 3.6}) {
-      const Vector3d o(x, y, 0.05);
-      map->insertScan(world.scan(o, dirs), o);
-    }
-  }
-  return map;
-}
 
 struct Query {
   std::string name;
@@ -71,21 +50,8 @@ void expectSamePath(const Path& expected, const Path& got) {
   }
 }
 
-class CylinderAstarScratchTest : public ::testing::Test {
+class CylinderAstarScratchTest : public test::HallMapsTest {
  protected:
-  static void SetUpTestSuite() {
-    open_ = scanned(hall(), {0, 4, 8, 12, 16, 20}).release();
-    gap_ = scanned(hallWithGap(), {0, 4, 8, 12, 16, 20}).release();
-    MapParams short_range;
-    short_range.detection_range = 8.0;
-    partial_ = scanned(hall(), {0, 2}, short_range).release();
-  }
-  static void TearDownTestSuite() {
-    delete open_;
-    delete gap_;
-    delete partial_;
-  }
-
   // Found paths, searches that exhaust the cylinder or hit max_expansions (both leave states on
   // the open list), unknown space, the slope rule's per-state cache, and degenerate input.
   static std::vector<Query> queries() {
@@ -100,27 +66,20 @@ class CylinderAstarScratchTest : public ::testing::Test {
     body.body_radius = 0.6;
     body.body_range = 6.0;
     return {
-        {"straight", open_, o, far, {}},
-        {"gap detour", gap_, o, far, {}},
-        {"gap outside the cylinder", gap_, o, far, thin},
-        {"expansion bound", gap_, o, far, bounded},
-        {"goal in unknown space", partial_, o, far, {}},
-        {"unknown not allowed", partial_, o, far, known},
-        {"climb near unknown", partial_, Vector3d(1, 0, -1), Vector3d(6, 1, 1.2), body},
-        {"start by a wall", open_, Vector3d(2, -5.7, 0), Vector3d(10, -3, 0), {}},
-        {"within tolerance", open_, Vector3d(1, 1, 0), Vector3d(1.3, 1, 0), {}},
-        {"start is goal", open_, Vector3d(4, 2, 0), Vector3d(4, 2, 0), {}},
-        {"not finite", open_, Vector3d(std::nan(""), 0, 0), far, {}},
+        {"straight", open_.get(), o, far, {}},
+        {"gap detour", gap_.get(), o, far, {}},
+        {"gap outside the cylinder", gap_.get(), o, far, thin},
+        {"expansion bound", gap_.get(), o, far, bounded},
+        {"goal in unknown space", partial_.get(), o, far, {}},
+        {"unknown not allowed", partial_.get(), o, far, known},
+        {"climb near unknown", partial_.get(), Vector3d(1, 0, -1), Vector3d(6, 1, 1.2), body},
+        {"start by a wall", open_.get(), Vector3d(2, -5.7, 0), Vector3d(10, -3, 0), {}},
+        {"within tolerance", open_.get(), Vector3d(1, 1, 0), Vector3d(1.3, 1, 0), {}},
+        {"start is goal", open_.get(), Vector3d(4, 2, 0), Vector3d(4, 2, 0), {}},
+        {"not finite", open_.get(), Vector3d(std::nan(""), 0, 0), far, {}},
     };
   }
-
-  static OccupancyMap* open_;
-  static OccupancyMap* gap_;
-  static OccupancyMap* partial_;
 };
-OccupancyMap* CylinderAstarScratchTest::open_ = nullptr;
-OccupancyMap* CylinderAstarScratchTest::gap_ = nullptr;
-OccupancyMap* CylinderAstarScratchTest::partial_ = nullptr;
 
 TEST_F(CylinderAstarScratchTest, GivesThePlainFunctionsPathWhateverTheScratchHeld) {
   const std::vector<Query> qs = queries();
