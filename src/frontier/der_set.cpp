@@ -43,10 +43,10 @@ bool mergedPoints(const std::vector<Eigen::Vector3d>& existing,
   all.insert(all.end(), existing.begin(), existing.end());
   all.insert(all.end(), added.begin(), added.end());
   detail::voxelDownsample(all, leaf, scratch.voxel, scratch.reduced);
-  if (ConvexPolyhedron::fromPoints(scratch.reduced, scratch.qhull, scratch.merged_hull)) {
+  if (ConvexPolyhedron::fromPoints(scratch.reduced, scratch.hull_scratch, scratch.merged_hull)) {
     return true;
   }
-  if (!ConvexPolyhedron::fromPoints(all, scratch.qhull, scratch.merged_hull)) {
+  if (!ConvexPolyhedron::fromPoints(all, scratch.hull_scratch, scratch.merged_hull)) {
     return false;
   }
   std::vector<Eigen::Vector3d>& corners = scratch.reduced;
@@ -57,12 +57,12 @@ bool mergedPoints(const std::vector<Eigen::Vector3d>& existing,
   corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
   for (std::size_t k = 0; corners.size() < kHullPoints; ++k) corners.push_back(corners[k]);
   // The hull of the points kept, which is the hull a checkpoint makes of them.
-  if (ConvexPolyhedron::fromPoints(corners, scratch.qhull, scratch.merged_hull)) return true;
+  if (ConvexPolyhedron::fromPoints(corners, scratch.hull_scratch, scratch.merged_hull)) return true;
   // qhull refusing a subset of points it has just hulled would leave the merge without a hull;
   // the raw union then, as before, rather than a merge that fails.
   reserveGrowing(corners, all.size());
   corners = all;
-  return ConvexPolyhedron::fromPoints(corners, scratch.qhull, scratch.merged_hull);
+  return ConvexPolyhedron::fromPoints(corners, scratch.hull_scratch, scratch.merged_hull);
 }
 
 // A merge's result into `region`. Copies, not moves: the region's vectors keep their capacity,
@@ -129,7 +129,7 @@ void DerSet::update(std::span<const Eigen::Vector3d> frontier_points, const Occu
       cluster_points.push_back(points[static_cast<std::size_t>(i)]);
     }
     ConvexPolyhedron& hull = scratch.hull;
-    if (!ConvexPolyhedron::fromPoints(cluster_points, scratch.qhull, hull)) {
+    if (!ConvexPolyhedron::fromPoints(cluster_points, scratch.hull_scratch, hull)) {
       continue;
     }
 

@@ -83,7 +83,7 @@ struct DerScratch {
   std::vector<Eigen::Vector3d> reduced;
   ConvexPolyhedron merged_hull;
   VoxelDownsampleScratch voxel;
-  HullScratch qhull;
+  HullScratch hull_scratch;  // the hulls' working memory
 };
 
 class DerSet {
