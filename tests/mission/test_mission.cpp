@@ -1,5 +1,7 @@
+#include "topex/config/config.hpp"
 #include "topex/mission/lockstep_mission.hpp"
 #include "topex/planning/explorer.hpp"
+#include "topex/sim/tunnel_generator.hpp"
 #include "topex/sim/voxel_world.hpp"
 
 #include "../support/test_worlds.hpp"
@@ -151,6 +153,27 @@ TEST(Mission, TopologicalPlannerExploresTheT) {
   EXPECT_GT(explorer.graph()->numNodes(NodeKind::Coverage), 3);
   // Every frontier was cleared: the planner reports completion with no frontier node left.
   EXPECT_EQ(explorer.graph()->numNodes(NodeKind::Frontier), 0);
+}
+
+// The procedural tunnel of seed 3, as `topex sim --world tunnel --seed 3` flies it: the
+// region where the first tunnel turns into the upper network lies round a bend that a link
+// search bounded at 8000 expansions never got round; the region was given up, and with no
+// frontier node left the planner called the exploration complete at 21.5 % after 175 s.
+TEST(Mission, TopologicalPlannerTakesTheTunnelRoundTheBend) {
+  const TopexConfig config = defaultConfig();
+  TunnelParams params;
+  params.seed = 3;
+  const GeneratedWorld tunnels = generateTunnels(params);
+  MissionParams mission_params = config.mission;
+  mission_params.time_limit = 240.0;
+  LockstepMission mission(tunnels.world, tunnels.start, tunnels.start_yaw, config.lidar,
+                          config.vehicle, config.truth, mission_params);
+  Explorer explorer(config.explorer);
+  const MissionResult r = mission.run(explorer);
+  EXPECT_FALSE(r.completed) << "called complete at " << r.coverage * 100 << " % after "
+                            << r.sim_time_s << " s";
+  EXPECT_GT(r.coverage, 0.4);
+  EXPECT_EQ(r.collisions, 0);
 }
 
 TEST(Mission, SameInputsGiveTheSameRun) {

@@ -39,7 +39,7 @@ graph:                     # Algorithm 2
     allow_unknown: true
     unknown_penalty: 1.5
     goal_tolerance: 0.6    # m, ε
-    max_expansions: 8000
+    max_expansions: 30000  # at 8000 regions round bends went unlinked and were given up
   max_target_pull: 3.0     # m, a DER centroid inside an obstacle is pulled back this far at most
 
 local_planner:             # Eq. (1)

@@ -19,9 +19,10 @@ struct GraphParams {
   double surrounding_radius = 20.0;     // m, SurroundingCoverageNodes Γ_c: node positions within this of p
   double max_frontier_link = 25.0;      // m, frontier nodes farther than this from a coverage node are not linked
   double max_target_pull = 3.0;         // m, a DER centroid inside an obstacle is pulled back this far at most
-  // Cylinder-Astar-Path-Planning for N_c–N_f links and N_c–N_c paths; a tighter work bound than
-  // the goal path, as every changed DER is linked from every surrounding node.
-  CylinderAstarParams astar{.max_expansions = 8000};
+  // Cylinder-Astar-Path-Planning for N_c–N_f links and N_c–N_c paths. The goal path's work
+  // bound: at 8000 a region round a tunnel's bend got no link, was given up, and exploration
+  // was called complete at 21–32 % (tunnel seed 3, cave seed 5; bench/RESULTS.md).
+  CylinderAstarParams astar{.max_expansions = 30000};
 };
 
 // Working memory of the graph updates, kept by a caller that updates the graph every period
