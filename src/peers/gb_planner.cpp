@@ -194,8 +194,20 @@ VertexGain vertexGain(const OccupancyMap& map, const Eigen::Vector3d& position,
 
 // ---- planner ---------------------------------------------------------------------------------
 
+namespace {
+
+// GBPlanner's map and its volumetric gain come from the same sensor model: a cell counts as seen
+// once a ray has passed it within the range the gain looks. A map integrated farther than the
+// gain range holds space seen from too far to count as explored, and no vertex has gain for it.
+MapParams gainConsistent(MapParams map, const VolumetricGainParams& gain) {
+  map.detection_range = std::min(map.detection_range, gain.range);
+  return map;
+}
+
+}  // namespace
+
 GbPlanner::GbPlanner(const GbPlannerParams& params)
-    : params_(params), map_(params.map), rng_(params.seed) {}
+    : params_(params), map_(gainConsistent(params.map, params.gain)), rng_(params.seed) {}
 
 double GbPlanner::uniform() {
   return static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0);  // 53 bits / 2^53
@@ -276,7 +288,30 @@ void GbPlanner::recordTrack(const Eigen::Vector3d& p) {
   global_gain_.push_back(0.0);
   global_blocked_.push_back(0);
   if (last_track_vertex_ >= 0) global_.addEdge(last_track_vertex_, id);
+  connectGlobal(id, last_track_vertex_);
   last_track_vertex_ = id;
+}
+
+void GbPlanner::connectGlobal(int id, int linked) {
+  // GBPlanner's expandGraphEdges: a vertex added to the global graph is joined to the global
+  // vertices round it by collision-free edges, so that routes along the graph are near-shortest
+  // instead of retracing every loop of the track.
+  const Eigen::Vector3d x = global_.vertices[static_cast<size_t>(id)];
+  std::vector<std::pair<double, int>> near;
+  for (int v = 0; v < id; ++v) {
+    if (v == linked) continue;
+    const double d = (global_.vertices[static_cast<size_t>(v)] - x).norm();
+    if (d <= params_.nearest_range && d >= params_.edge_length_min) near.push_back({d, v});
+  }
+  std::sort(near.begin(), near.end());
+  int added = 0;
+  for (const auto& [d, v] : near) {
+    if (added >= params_.max_neighbours) break;
+    if (edgeValid(x, global_.vertices[static_cast<size_t>(v)], x)) {
+      global_.addEdge(id, v);
+      ++added;
+    }
+  }
 }
 
 std::vector<int> GbPlanner::globalFrontiers() const {
@@ -294,6 +329,12 @@ void GbPlanner::refreshFrontiers(const Eigen::Vector3d& p, bool everywhere) {
   for (int v : globalFrontiers()) {
     const Eigen::Vector3d& x = global_.vertices[static_cast<size_t>(v)];
     if (!everywhere && ((x - p).cwiseAbs().array() > h.array()).any()) continue;
+    // A frontier the map now shows too close to a wall is no place to fly to (GBPlanner's
+    // vertices are collision free); the local graph there remembers a valid one.
+    if (!vertexValid(x)) {
+      global_gain_[static_cast<size_t>(v)] = 0.0;
+      continue;
+    }
     const VertexGain g = vertexGain(map_, x, params_.gain);
     global_gain_[static_cast<size_t>(v)] =
         g.open_fraction >= params_.frontier_ray_fraction && g.volume >= params_.frontier_gain_min
@@ -334,6 +375,7 @@ void GbPlanner::rememberFrontiers(const Eigen::Vector3d& p, const ShortestPaths&
     global_gain_.push_back(local_gains_[static_cast<size_t>(v)]);
     global_blocked_.push_back(0);
     global_.addEdge(last_track_vertex_, id, std::move(via));
+    connectGlobal(id, last_track_vertex_);
     taken.push_back(x);
     ++added;
   }

@@ -25,6 +25,63 @@ void scanClosedRoom(OccupancyMap& map, const Eigen::Vector3d& c, const Eigen::Ve
   map.insertScan(points, c);
 }
 
+// A scan from `origin` of the inside of the closed box [lo, hi], 0.5° apart over ±25°.
+Scan boxScan(const Eigen::Vector3d& origin, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  Scan scan;
+  scan.origin = origin;
+  for (double el = -25.0; el <= 25.0; el += 0.5) {
+    for (double az = 0.0; az < 360.0; az += 0.5) {
+      const double e = el * M_PI / 180.0, a = az * M_PI / 180.0;
+      const Eigen::Vector3d d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+      double t = 1e9;
+      for (int i = 0; i < 3; ++i) {
+        if (d[i] > 1e-9) t = std::min(t, (hi[i] - origin[i]) / d[i]);
+        if (d[i] < -1e-9) t = std::min(t, (lo[i] - origin[i]) / d[i]);
+      }
+      scan.points.push_back(origin + t * d);
+    }
+  }
+  return scan;
+}
+
+TEST(GbPlanner, MapCountsSpaceAsSeenOnlyWithinTheGainRange) {
+  // A long hall seen from one end: space 12 m away was passed by rays, but farther than the gain
+  // looks (ζ_coverage, 10 m), so it is not explored and must stay unknown for the gain to want
+  // it. A map integrated to ζ_detect (15 m) called it known, and no vertex had gain for it.
+  GbPlanner planner;
+  const Eigen::Vector3d start(1.0, 0.0, 0.0);
+  planner.step(boxScan(start, {0.0, -2.0, -1.5}, {30.0, 2.0, 1.5}), {start, 0.0}, 0.0);
+  EXPECT_EQ(planner.map().state({8.0, 0.0, 0.0}), CellState::Free);
+  EXPECT_EQ(planner.map().state({13.0, 0.0, 0.0}), CellState::Unknown);
+  EXPECT_GT(volumetricGain(planner.map(), {9.0, 0.0, 0.0}, planner.params().gain), 10.0);
+}
+
+TEST(GbPlanner, GlobalGraphRoutesCutAcrossTheTrack) {
+  // The robot flies 8 m out along one side of a known room and back along the other, 3 m away.
+  // The track alone joins its two ends by 19 m; GBPlanner's global graph joins each new vertex to
+  // its free neighbours, so the way back to the start is about 3 m.
+  const Eigen::Vector3d lo(-6.0, -3.0, -1.5), hi(6.0, 3.0, 1.5);
+  GbPlanner planner;
+  double t = 0.0;
+  auto fly = [&](const Eigen::Vector3d& p) {
+    planner.step(boxScan(p, lo, hi), {p, 0.0}, t);
+    t += 0.5;
+  };
+  for (double x = -4.0; x <= 4.0; x += 1.0) fly({x, -1.5, 0.0});
+  for (double y = -0.5; y <= 1.5; y += 1.0) fly({4.0, y, 0.0});
+  for (double x = 3.0; x >= -4.0; x -= 1.0) fly({x, 1.5, 0.0});
+  const RoadGraph& global = planner.globalGraph();
+  int first = -1, last = -1;
+  for (int v = 0; v < global.size(); ++v) {
+    const Eigen::Vector3d& x = global.vertices[static_cast<size_t>(v)];
+    if ((x - Eigen::Vector3d(-4.0, -1.5, 0.0)).norm() < 1e-6) first = v;
+    if ((x - Eigen::Vector3d(-4.0, 1.5, 0.0)).norm() < 1e-6) last = v;
+  }
+  ASSERT_GE(first, 0);
+  ASSERT_GE(last, 0);
+  EXPECT_LT(dijkstra(global, last).distance[static_cast<size_t>(first)], 4.0);
+}
+
 TEST(GbPlanner, GainFacingUnknownSpaceExceedsGainInKnownSpace) {
   const VolumetricGainParams params;
   OccupancyMap open;

@@ -154,6 +154,7 @@ class GbPlanner final : public ExplorationPlanner {
   bool vertexValid(const Eigen::Vector3d& x) const;
   bool edgeValid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p) const;
   void recordTrack(const Eigen::Vector3d& p);
+  void connectGlobal(int id, int linked);
   void rememberFrontiers(const Eigen::Vector3d& p, const ShortestPaths& paths);
   void refreshFrontiers(const Eigen::Vector3d& p, bool everywhere);
   bool planLocal(const Eigen::Vector3d& p);
