@@ -194,20 +194,8 @@ VertexGain vertexGain(const OccupancyMap& map, const Eigen::Vector3d& position,
 
 // ---- planner ---------------------------------------------------------------------------------
 
-namespace {
-
-// GBPlanner's map and its volumetric gain come from the same sensor model: a cell counts as seen
-// once a ray has passed it within the range the gain looks. A map integrated farther than the
-// gain range holds space seen from too far to count as explored, and no vertex has gain for it.
-MapParams gainConsistent(MapParams map, const VolumetricGainParams& gain) {
-  map.detection_range = std::min(map.detection_range, gain.range);
-  return map;
-}
-
-}  // namespace
-
 GbPlanner::GbPlanner(const GbPlannerParams& params)
-    : params_(params), map_(gainConsistent(params.map, params.gain)), rng_(params.seed) {}
+    : params_(params), map_(params.map), rng_(params.seed) {}
 
 double GbPlanner::uniform() {
   return static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0);  // 53 bits / 2^53

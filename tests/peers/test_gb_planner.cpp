@@ -44,18 +44,6 @@ Scan boxScan(const Eigen::Vector3d& origin, const Eigen::Vector3d& lo, const Eig
   return scan;
 }
 
-TEST(GbPlanner, MapCountsSpaceAsSeenOnlyWithinTheGainRange) {
-  // A long hall seen from one end: space 12 m away was passed by rays, but farther than the gain
-  // looks (ζ_coverage, 10 m), so it is not explored and must stay unknown for the gain to want
-  // it. A map integrated to ζ_detect (15 m) called it known, and no vertex had gain for it.
-  GbPlanner planner;
-  const Eigen::Vector3d start(1.0, 0.0, 0.0);
-  planner.step(boxScan(start, {0.0, -2.0, -1.5}, {30.0, 2.0, 1.5}), {start, 0.0}, 0.0);
-  EXPECT_EQ(planner.map().state({8.0, 0.0, 0.0}), CellState::Free);
-  EXPECT_EQ(planner.map().state({13.0, 0.0, 0.0}), CellState::Unknown);
-  EXPECT_GT(volumetricGain(planner.map(), {9.0, 0.0, 0.0}, planner.params().gain), 10.0);
-}
-
 TEST(GbPlanner, GlobalGraphRoutesCutAcrossTheTrack) {
   // The robot flies 8 m out along one side of a known room and back along the other, 3 m away.
   // The track alone joins its two ends by 19 m; GBPlanner's global graph joins each new vertex to
