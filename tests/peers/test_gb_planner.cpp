@@ -7,24 +7,6 @@
 namespace topex {
 namespace {
 
-// One scan from the centre of a closed box room, dense enough that every ray of the gain model
-// runs through known free space to a known wall.
-void scanClosedRoom(OccupancyMap& map, const Eigen::Vector3d& c, const Eigen::Vector3d& half) {
-  std::vector<Eigen::Vector3d> points;
-  for (double el = -25.0; el <= 25.0; el += 0.5) {
-    for (double az = 0.0; az < 360.0; az += 0.5) {
-      const double e = el * M_PI / 180.0, a = az * M_PI / 180.0;
-      const Eigen::Vector3d d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
-      double t = 1e9;
-      for (int i = 0; i < 3; ++i) {
-        if (std::abs(d[i]) > 1e-9) t = std::min(t, half[i] / std::abs(d[i]));
-      }
-      points.push_back(c + t * d);
-    }
-  }
-  map.insertScan(points, c);
-}
-
 // A scan from `origin` of the inside of the closed box [lo, hi], 0.5° apart over ±25°.
 Scan boxScan(const Eigen::Vector3d& origin, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   Scan scan;
@@ -42,6 +24,12 @@ Scan boxScan(const Eigen::Vector3d& origin, const Eigen::Vector3d& lo, const Eig
     }
   }
   return scan;
+}
+
+// One scan from the centre of a closed box room, dense enough that every ray of the gain model
+// runs through known free space to a known wall.
+void scanClosedRoom(OccupancyMap& map, const Eigen::Vector3d& c, const Eigen::Vector3d& half) {
+  map.insertScan(boxScan(c, c - half, c + half).points, c);
 }
 
 TEST(GbPlanner, GlobalGraphRoutesCutAcrossTheTrack) {
