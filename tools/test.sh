@@ -65,7 +65,11 @@ sanitized() {
   local sanitizers="$1" dir="$2"
   shift 2
   echo "test.sh: $sanitizers pass in $dir (${#@} test programs)"
+  # -O1 -g1 (line tables only) rather than RelWithDebInfo's -O2 -g: the sanitizers' reports keep
+  # file and line, and each object compiles in 0.6-0.7 of the time (ASan+UBSan test_codec.cpp
+  # 19 -> 13 s, TSan staged_pipeline.cpp 11 -> 6.5 s), which was most of these two passes.
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOPEX_SANITIZE="$sanitizers" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DTOPEX_BUILD_BENCH=OFF -DTOPEX_WERROR="$werror" >/dev/null &&
     cmake --build "$dir" -j"$jobs" --target "$@" >"$dir.log" 2>&1 &&
     ctest --test-dir "$dir" -E "NOT_BUILT|app_cli" --output-on-failure -j"$jobs" ||
