@@ -173,6 +173,13 @@ bool GoalPlanner::flyable(const Path& path, const Eigen::Vector3d& p) const {
   return polylineClear(path.waypoints, p, &p);
 }
 
+const Path& GoalPlanner::search(const Eigen::Vector3d& p, const Eigen::Vector3d& goal) {
+  cylinderAstar(*map_, p, goal, params_.path, astar_scratch_, searched_);
+  return searched_;
+}
+
+void GoalPlanner::takeSearched() { std::swap(path_, searched_.waypoints); }
+
 bool GoalPlanner::pathBlocked(const Eigen::Vector3d& p) const {
   if (path_.empty()) return false;
   return !polylineClear(path_, p, &p);
@@ -228,11 +235,10 @@ bool GoalPlanner::continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d
     }
   }
   if (best < 0) return false;
-  Path path = cylinderAstar(*map_, p, viewpointOf(best), params_.path);
-  if (!flyable(path, p)) return false;
+  if (!flyable(search(p, viewpointOf(best)), p)) return false;
   goal_node_ = best;
   goal_der_ = graph().node(best)->der_id;
-  path_ = std::move(path.waypoints);
+  takeSearched();
   mode_ = "local";
   return true;
 }
@@ -253,8 +259,7 @@ bool GoalPlanner::pickUpOnTheWay(const Eigen::Vector3d& p) {
   // One search a period, the nearest first: an A* that fails fills its whole cylinder, and a
   // period that tried every candidate took over a second.
   const int id = std::min_element(near.begin(), near.end())->second;
-  Path path = cylinderAstar(*map_, p, viewpointOf(id), params_.path);
-  if (!flyable(path, p)) {
+  if (!flyable(search(p, viewpointOf(id)), p)) {
     // Not reachable from here is no reason to give the region up: it may be the far side of a
     // wall the route runs along. Tried again on the next route.
     detour_failed_.insert(id);
@@ -262,7 +267,7 @@ bool GoalPlanner::pickUpOnTheWay(const Eigen::Vector3d& p) {
   }
   goal_node_ = id;
   goal_der_ = graph().node(id)->der_id;
-  path_ = std::move(path.waypoints);
+  takeSearched();
   mode_ = "local";
   return true;
 }
@@ -275,11 +280,10 @@ bool GoalPlanner::planLocal(const Eigen::Vector3d& p) {
         selectLocalFrontier(graph(), access_->currentNode(), p, heading_, params_.local);
     if (!choice) return false;
     const GraphNode* node = graph().node(choice->node);
-    Path path = cylinderAstar(*map_, p, viewpointOf(choice->node), params_.path);
-    if (flyable(path, p)) {
+    if (flyable(search(p, viewpointOf(choice->node)), p)) {
       goal_node_ = choice->node;
       goal_der_ = node->der_id;
-      path_ = std::move(path.waypoints);
+      takeSearched();
       mode_ = "local";
       return true;
     }
@@ -361,9 +365,8 @@ bool GoalPlanner::replanToGoal(const Eigen::Vector3d& p) {
   // The goal stands; only the way there is blocked. Keeping the goal is the point of the
   // method's high-level intents: no flip-flopping between goals as the robot moves.
   if (mode_ == "local") {
-    Path path = cylinderAstar(*map_, p, viewpointOf(goal_node_), params_.path);
-    if (!flyable(path, p)) return false;
-    path_ = std::move(path.waypoints);
+    if (!flyable(search(p, viewpointOf(goal_node_)), p)) return false;
+    takeSearched();
     return true;
   }
   return access_->currentNode() >= 0 && routeTo(p, goal_node_);

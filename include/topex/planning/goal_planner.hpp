@@ -57,6 +57,12 @@ class GoalPlanner {
   bool pathBlocked(const Eigen::Vector3d& p) const;
   Eigen::Vector3d viewpointOf(int frontier_node) const;
   bool flyable(const Path& path, const Eigen::Vector3d& p) const;
+  // Cylinder A* from p to `goal` on the planner's own scratch, into `searched_`: once they have
+  // held the largest search, a search allocates nothing.
+  const Path& search(const Eigen::Vector3d& p, const Eigen::Vector3d& goal);
+  // The searched path becomes the goal's path; the two vectors swap storage, so neither
+  // allocates once both have held the longest path.
+  void takeSearched();
   bool legClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p,
                 bool unknown_is_free) const;
   // `from`, when given, is the polyline's first point, ahead of `path`: the re-check of the
@@ -94,6 +100,8 @@ class GoalPlanner {
   std::vector<Eigen::Vector3d> path_;
   std::map<int, int> failures_;  // DER → times no path to it was found
   std::set<int> detour_failed_;  // frontier nodes found out of reach as detours on this route
+  CylinderAstarScratch astar_scratch_;
+  Path searched_;  // the last search's path
 };
 
 }  // namespace topex
