@@ -208,6 +208,14 @@ void DerSet::update(std::span<const Eigen::Vector3d> frontier_points, const Occu
 
 DerSet::Pruned DerSet::pruneCovered(const ConvexPolyhedron& coverage) {
   Pruned result;
+  HullScratch scratch;
+  pruneCovered(coverage, scratch, result);
+  return result;
+}
+
+void DerSet::pruneCovered(const ConvexPolyhedron& coverage, HullScratch& scratch, Pruned& out) {
+  out.removed.clear();
+  out.changed.clear();
   for (auto it = regions_.begin(); it != regions_.end();) {
     Der& region = it->second;
     if (!coverage.boundingBox().intersects(region.polyhedron.boundingBox())) {
@@ -223,25 +231,22 @@ DerSet::Pruned DerSet::pruneCovered(const ConvexPolyhedron& coverage) {
         ++it;
         continue;
       }
-      std::optional<ConvexPolyhedron> hull;
-      if (static_cast<int>(region.points.size()) >= params_.min_region_points) {
-        hull = ConvexPolyhedron::fromPoints(region.points);
-      }
-      if (hull) {
-        region.polyhedron = std::move(*hull);
-        result.changed.push_back(it->first);
+      // Re-hulled in place, in the region's own storage; a region that fails is dropped, so
+      // what a failed build leaves in it does not matter.
+      if (static_cast<int>(region.points.size()) >= params_.min_region_points &&
+          ConvexPolyhedron::fromPoints(region.points, scratch, region.polyhedron)) {
+        out.changed.push_back(it->first);
       } else {
         drop = true;
       }
     }
     if (drop) {
-      result.removed.push_back(it->first);
+      out.removed.push_back(it->first);
       it = regions_.erase(it);
     } else {
       ++it;
     }
   }
-  return result;
 }
 
 bool DerSet::mutuallyVisible(const ConvexPolyhedron& a, const ConvexPolyhedron& b,

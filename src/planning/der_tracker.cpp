@@ -28,8 +28,8 @@ void DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const Occupa
   out.changed.clear();
   if (polyhedron) {
     // Copied, not moved in: `out.changed` keeps its capacity for the periods after.
-    const DerSet::Pruned pruned = ders_.pruneCovered(*polyhedron);
-    out.changed.assign(pruned.changed.begin(), pruned.changed.end());
+    ders_.pruneCovered(*polyhedron, der_scratch_.hull_scratch, pruned_);
+    out.changed.assign(pruned_.changed.begin(), pruned_.changed.end());
     out.coverage_index = coverage_.add(std::move(*polyhedron));
   }
   // Points gathered before the new polyhedron existed may now be covered.

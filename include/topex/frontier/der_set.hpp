@@ -110,6 +110,9 @@ class DerSet {
     std::vector<int> changed;
   };
   Pruned pruneCovered(const ConvexPolyhedron& coverage);
+  // The same, the hulls computed on `scratch` and the ids written into `out` (its previous
+  // contents replaced): once both have grown, a pruning allocates nothing.
+  void pruneCovered(const ConvexPolyhedron& coverage, HullScratch& scratch, Pruned& out);
 
   // HasMutualVisibility: every vertex of each polyhedron sees the other's centroid without an
   // occupied cell or a coverage polyhedron in between.

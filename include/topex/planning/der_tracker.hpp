@@ -55,6 +55,7 @@ class DerTracker {
   std::vector<Eigen::Vector3d> fresh_;   // scratch: one scan's frontier points
   DerScratch der_scratch_;               // update's working vectors, kept between periods
   std::vector<int> updated_;             // scratch: the regions Alg. 1 created or changed
+  DerSet::Pruned pruned_;                // scratch: what a new coverage polyhedron pruned
 };
 
 }  // namespace topex
