@@ -96,6 +96,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("surrounding_radius", c.explorer.graph.surrounding_radius, 0.0, kBig);
     s.real("max_frontier_link", c.explorer.graph.max_frontier_link, 0.0, kBig);
     s.real("max_target_pull", c.explorer.graph.max_target_pull, 0.0, 100.0);
+    s.real("given_up_radius", c.explorer.graph.given_up_radius, 0.0, kBig);
     readAstar(s.sub("astar"), c.explorer.graph.astar);
   }
   {
@@ -115,6 +116,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("coverage_spacing", e.coverage_spacing, 0.1, 100.0);
     s.real("goal_reached_distance", e.goal_reached_distance, 0.1, 100.0);
     s.real("goal_continuation_radius", e.goal_continuation_radius, 0.0, 100.0);
+    s.boolean("coast_to_covered_goal", e.coast_to_covered_goal);
     s.real("detour_radius", e.detour_radius, 0.0, 100.0);
     s.integer("max_goal_failures", e.max_goal_failures, 1, 1000);
     s.real("start_free_radius", e.start_free_radius, 0.0, 10.0);

@@ -36,10 +36,18 @@ void GoalPlanner::restore(const State& state) {
 void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphAccess& graph) {
   map_ = &map;
   access_ = &graph;
+  if (coasting()) {
+    if (coast(p)) {
+      map_ = nullptr;
+      access_ = nullptr;
+      return;
+    }
+    clearGoal();
+  }
   const bool valid = goalStillValid(p), blocked = pathBlocked(p);
   if (!valid || blocked) {
     bool ok = valid && replanToGoal(p);
-    if (!ok) ok = chooseGoal(p);
+    if (!ok) ok = chooseGoal(p, !valid && goalCovered());
     if (!ok && graph.graph().numNodes(NodeKind::Frontier) == 0 && graph.linkAllRegions()) {
       ok = chooseGoal(p);
     }
@@ -201,7 +209,31 @@ std::vector<Eigen::Vector3d> GoalPlanner::shortcut(std::vector<Eigen::Vector3d> 
   return out;
 }
 
-bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p) {
+bool GoalPlanner::goalCovered() const {
+  if (goal_node_ < 0 || path_.empty()) return false;
+  const GraphNode* node = graph().node(goal_node_);
+  return node == nullptr || node->kind != NodeKind::Frontier || node->der_id != goal_der_;
+}
+
+bool GoalPlanner::unknownBeyond(const Eigen::Vector3d& p, const Eigen::Vector3d& goal) const {
+  // Straight on past the goal: unknown space before a wall means the frontier goes on there; a
+  // wall first is a dead end's, and coasting to it would only be flown back.
+  const Eigen::Vector3d ahead = goal - p;
+  if (ahead.norm() < 1e-6) return false;
+  return map_->castRay(goal, ahead.normalized(), params_.goal_continuation_radius).outcome ==
+         RayOutcome::Unknown;
+}
+
+bool GoalPlanner::coast(const Eigen::Vector3d& p) {
+  // Over at the place, when the way there is blocked, or when a region appears near it (then
+  // that region is the goal).
+  if (path_.empty() || (path_.back() - p).norm() <= params_.goal_reached_distance) return false;
+  if (pathBlocked(p)) return false;
+  continueToward(p, path_.back());
+  return true;
+}
+
+bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p, bool goal_covered) {
   // A goal that was reached (or abandoned) without its region being covered would be chosen
   // again forever; give it up.
   if (goal_der_ >= 0 && !path_.empty() && (path_.back() - p).norm() <= params_.goal_reached_distance &&
@@ -218,6 +250,13 @@ bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p) {
   // the intent and follow it (a dead-end's end wall, the far part of a hall), instead of letting
   // Eq. (1) swing the robot back and forth between two far frontiers.
   if (had_goal && (old_goal - p).norm() > params_.goal_reached_distance && continueToward(p, old_goal)) {
+    return true;
+  }
+  // No successor yet: the frontier beyond a covered goal is often seen again a few metres on.
+  if (goal_covered && params_.coast_to_covered_goal &&
+      (old_goal - p).norm() > params_.goal_reached_distance &&
+      !pathBlocked(p)) {
+    mode_ = "coast";
     return true;
   }
   if (planLocal(p)) return true;

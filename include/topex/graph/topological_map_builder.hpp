@@ -19,6 +19,9 @@ struct GraphParams {
   double surrounding_radius = 20.0;     // m, SurroundingCoverageNodes Γ_c: node positions within this of p
   double max_frontier_link = 25.0;      // m, frontier nodes farther than this from a coverage node are not linked
   double max_target_pull = 3.0;         // m, a DER centroid inside an obstacle is pulled back this far at most
+  // A region given up leaves its place marked: a later region whose centroid is this close to
+  // the mark, and not much bigger than the given-up one, is the same corner seen again (0: off).
+  double given_up_radius = 0.0;         // m
   // Cylinder-Astar-Path-Planning for N_c–N_f links and N_c–N_c paths. The goal path's work
   // bound: at 8000 a region round a tunnel's bend got no link, was given up, and exploration
   // was called complete at 21–32 % (tunnel seed 3, cave seed 5; bench/RESULTS.md).

@@ -48,12 +48,17 @@ class GoalPlanner {
   // Drops the waypoints the robot has already passed.
   void trimPassed(const Eigen::Vector3d& p);
 
-  bool hasGoal() const { return goal_node_ >= 0; }
+  bool hasGoal() const { return goal_node_ >= 0 || coasting(); }
   const std::vector<Eigen::Vector3d>& path() const { return path_; }
   const std::string& mode() const { return mode_; }
 
  private:
   bool goalStillValid(const Eigen::Vector3d& p) const;
+  bool coasting() const { return mode_ == "coast"; }
+  bool goalCovered() const;  // the goal's frontier node is gone or now another region's
+  // One period of coasting (ExplorerParams::coast_to_covered_goal); false when it is over.
+  bool coast(const Eigen::Vector3d& p);
+  bool unknownBeyond(const Eigen::Vector3d& p, const Eigen::Vector3d& goal) const;
   bool pathBlocked(const Eigen::Vector3d& p) const;
   Eigen::Vector3d viewpointOf(int frontier_node) const;
   bool flyable(const Path& path, const Eigen::Vector3d& p) const;
@@ -73,7 +78,7 @@ class GoalPlanner {
                     const Eigen::Vector3d& p) const;
   std::vector<Eigen::Vector3d> shortcut(std::vector<Eigen::Vector3d> path,
                                         const Eigen::Vector3d& p) const;
-  bool chooseGoal(const Eigen::Vector3d& p);
+  bool chooseGoal(const Eigen::Vector3d& p, bool goal_covered = false);
   bool continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d& old_goal);
   bool planLocal(const Eigen::Vector3d& p);
   bool pickUpOnTheWay(const Eigen::Vector3d& p);
