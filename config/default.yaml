@@ -71,6 +71,9 @@ explorer:
     goal_tolerance: 0.6
     max_expansions: 30000
   path_check_radius: 0.4   # m, clearance the remaining path must keep as the map grows
+  path_repair_range: 4.0   # m, the stretch ahead re-planned when it comes too close to a wall (0: off)
+  path_repair_radius: 0.5  # m, "too close" for that stretch
+  path_reversal_clearance: 0.8  # m, the same for a turn sharper than 90° on it
 
 lidar:                     # the paper's VLP-16-like sensor
   rings: 16

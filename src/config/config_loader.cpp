@@ -121,6 +121,9 @@ void readAll(Section root, TopexConfig& c) {
     s.integer("max_goal_failures", e.max_goal_failures, 1, 1000);
     s.real("start_free_radius", e.start_free_radius, 0.0, 10.0);
     s.real("path_check_radius", e.path_check_radius, 0.0, 5.0);
+    s.real("path_repair_range", e.path_repair_range, 0.0, 100.0);
+    s.real("path_repair_radius", e.path_repair_radius, 0.0, 5.0);
+    s.real("path_reversal_clearance", e.path_reversal_clearance, 0.0, 5.0);
     s.real("track_spacing", e.track_spacing, 0.05, 10.0);
     readAstar(s.sub("path_astar"), e.path);
   }

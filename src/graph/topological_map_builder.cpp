@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 
 namespace topex {
@@ -66,6 +67,54 @@ std::optional<Eigen::Vector3d> linkTarget(const OccupancyMap& map, const Eigen::
     if (map.isSphereClear(x, robot_radius, true)) return x;
   }
   return std::nullopt;
+}
+
+// True when some of the region's points (up to 16 of them, spread over the list) can be seen
+// from x: the ray toward one gets within a down-sampling leaf of it.
+bool seesRegion(const OccupancyMap& map, const Eigen::Vector3d& x,
+                const std::vector<Eigen::Vector3d>& points) {
+  constexpr std::size_t kProbes = 16;
+  constexpr double kSlack = 0.5;  // m, a frontier point is a leaf's mean of the hits in it
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / kProbes);
+  for (std::size_t i = 0; i < points.size(); i += stride) {
+    const Eigen::Vector3d to = points[i] - x;
+    const double d = to.norm();
+    if (d < 1e-9) return true;
+    if (map.castRay(x, to / d, d + kSlack).distance >= d - kSlack) return true;
+  }
+  return false;
+}
+
+// The known free point with room for the robot nearest `centroid` that sees some of the
+// region, within `max_distance`, on a lattice of two map cells: shells of growing size round
+// it, stopping once no nearer point can come.
+std::optional<Eigen::Vector3d> nearestKnownRoom(const OccupancyMap& map,
+                                                const Eigen::Vector3d& centroid,
+                                                const std::vector<Eigen::Vector3d>& points,
+                                                double robot_radius, double max_distance) {
+  const double step = 2.0 * map.resolution();
+  const int shells = static_cast<int>(std::ceil(max_distance / step));
+  std::optional<Eigen::Vector3d> best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= shells && k * step < best_d; ++k) {
+    for (int i = -k; i <= k; ++i) {
+      for (int j = -k; j <= k; ++j) {
+        for (int l = -k; l <= k; ++l) {
+          if (std::max({std::abs(i), std::abs(j), std::abs(l)}) != k) continue;
+          const Eigen::Vector3d offset = step * Eigen::Vector3d(i, j, l);
+          const double d = offset.norm();
+          if (d > max_distance || d >= best_d) continue;
+          const Eigen::Vector3d x = centroid + offset;
+          if (map.isFree(x) && map.isSphereClear(x, robot_radius, /*unknown_is_free=*/true) &&
+              seesRegion(map, x, points)) {
+            best = x;
+            best_d = d;
+          }
+        }
+      }
+    }
+  }
+  return best;
 }
 
 bool polyhedraOverlap(const GraphNode& node, const ConvexPolyhedron& poly,
@@ -133,6 +182,18 @@ void linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p, const De
       if (d <= params.max_frontier_link) candidates.emplace_back(d, id);
     }
     std::sort(candidates.begin(), candidates.end());
+    // A region's points lie on the surfaces the scans hit, so a centroid in unknown space is
+    // most often in the rock behind one of them (inside a bend the region follows): planning
+    // into it fails once the rock is seen, and the region is given up (cave seed 12 ended at
+    // 37 % so). The robot is sent to the known free place nearest it that sees the region
+    // instead, when there is one.
+    Eigen::Vector3d aim = centroid;
+    if (map.isUnknown(centroid)) {
+      if (const std::optional<Eigen::Vector3d> room = nearestKnownRoom(
+              map, centroid, der->points, params.astar.robot_radius, params.max_target_pull)) {
+        aim = *room;
+      }
+    }
     Path& best = scratch.best;
     best.waypoints.clear();
     best.cost = std::numeric_limits<double>::infinity();
@@ -141,7 +202,7 @@ void linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p, const De
       if (distance - params.astar.goal_tolerance >= best.cost) break;
       const Eigen::Vector3d& from = graph.node(id)->position;
       const std::optional<Eigen::Vector3d> target =
-          linkTarget(map, centroid, from, params.astar.robot_radius, params.max_target_pull);
+          linkTarget(map, aim, from, params.astar.robot_radius, params.max_target_pull);
       if (!target) continue;
       if (cylinderAstar(map, from, *target, params.astar, scratch.astar, scratch.trial) &&
           scratch.trial.cost < best.cost) {

@@ -18,7 +18,7 @@ namespace topex {
 struct GraphParams {
   double surrounding_radius = 20.0;     // m, SurroundingCoverageNodes Γ_c: node positions within this of p
   double max_frontier_link = 25.0;      // m, frontier nodes farther than this from a coverage node are not linked
-  double max_target_pull = 3.0;         // m, a DER centroid inside an obstacle is pulled back this far at most
+  double max_target_pull = 3.0;         // m, a DER centroid in an obstacle or unknown space is moved this far at most
   // A region given up leaves its place marked: a later region whose centroid is this close to
   // the mark, and not much bigger than the given-up one, is the same corner seen again (0: off).
   double given_up_radius = 0.0;         // m

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -32,6 +33,7 @@ class GoalPlanner {
     std::vector<Eigen::Vector3d> path;
     std::map<int, int> failures;
     std::set<int> detour_failed;
+    std::optional<Eigen::Vector3d> repair_declined_at;
   };
 
   explicit GoalPlanner(const ExplorerParams& params);
@@ -60,6 +62,18 @@ class GoalPlanner {
   bool coast(const Eigen::Vector3d& p);
   bool unknownBeyond(const Eigen::Vector3d& p, const Eigen::Vector3d& goal) const;
   bool pathBlocked(const Eigen::Vector3d& p) const;
+  // ExplorerParams::path_repair_range: re-plans the stretch ahead that came too close to a
+  // wall, keeping the goal and the rest of the path. False when nothing needed it or no
+  // better stretch was found.
+  bool repairAhead(const Eigen::Vector3d& p);
+  struct Violation {
+    Eigen::Vector3d at;       // the first sample too close to a wall
+    double at_arc = 0.0;      // m along the path from p
+    Eigen::Vector3d resume;   // the first sample after it with the planning clearance
+    size_t resume_index = 0;  // path[resume_index…] follow resume
+  };
+  std::optional<Violation> tooCloseAhead(std::span<const Eigen::Vector3d> path,
+                                         const Eigen::Vector3d& p) const;
   Eigen::Vector3d viewpointOf(int frontier_node) const;
   bool flyable(const Path& path, const Eigen::Vector3d& p) const;
   // Cylinder A* from p to `goal` on the planner's own scratch, into `searched_`: once they have
@@ -107,6 +121,8 @@ class GoalPlanner {
   std::set<int> detour_failed_;  // frontier nodes found out of reach as detours on this route
   CylinderAstarScratch astar_scratch_;
   Path searched_;  // the last search's path
+  // Where the last repair that found nothing better was: not tried again there every period.
+  std::optional<Eigen::Vector3d> repair_declined_at_;
 };
 
 }  // namespace topex
