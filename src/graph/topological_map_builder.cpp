@@ -85,8 +85,9 @@ bool seesRegion(const OccupancyMap& map, const Eigen::Vector3d& x,
   return false;
 }
 
-// The known free point with room for the robot nearest `centroid` that sees some of the
-// region, within `max_distance`, on a lattice of two map cells: shells of growing size round
+// The point nearest `centroid` with known free space all round the robot that sees some of the
+// region (a point with room only in unknown space may be over an unseen floor), within
+// `max_distance`, on a lattice of two map cells: shells of growing size round
 // it, stopping once no nearer point can come.
 std::optional<Eigen::Vector3d> nearestKnownRoom(const OccupancyMap& map,
                                                 const Eigen::Vector3d& centroid,
@@ -105,7 +106,7 @@ std::optional<Eigen::Vector3d> nearestKnownRoom(const OccupancyMap& map,
           const double d = offset.norm();
           if (d > max_distance || d >= best_d) continue;
           const Eigen::Vector3d x = centroid + offset;
-          if (map.isFree(x) && map.isSphereClear(x, robot_radius, /*unknown_is_free=*/true) &&
+          if (map.isFree(x) && map.isSphereClear(x, robot_radius, /*unknown_is_free=*/false) &&
               seesRegion(map, x, points)) {
             best = x;
             best_d = d;
@@ -183,31 +184,33 @@ void linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p, const De
     }
     std::sort(candidates.begin(), candidates.end());
     // A region's points lie on the surfaces the scans hit, so a centroid in unknown space is
-    // most often in the rock behind one of them (inside a bend the region follows): planning
-    // into it fails once the rock is seen, and the region is given up (cave seed 12 ended at
-    // 37 % so). The robot is sent to the known free place nearest it that sees the region
-    // instead, when there is one.
-    Eigen::Vector3d aim = centroid;
+    // often in the rock behind one of them (inside a bend the region follows): planning into it
+    // fails once the rock is seen, and the region is given up (cave seed 12 ended at 37 % so).
+    // The link goes to the known free place nearest it that sees the region, when there is one
+    // and it can be linked; else to the centroid, as a centroid in a tunnel going on needs.
+    std::optional<Eigen::Vector3d> room;
     if (map.isUnknown(centroid)) {
-      if (const std::optional<Eigen::Vector3d> room = nearestKnownRoom(
-              map, centroid, der->points, params.astar.robot_radius, params.max_target_pull)) {
-        aim = *room;
-      }
+      room = nearestKnownRoom(map, centroid, der->points, params.astar.robot_radius,
+                              params.max_target_pull);
     }
     Path& best = scratch.best;
     best.waypoints.clear();
     best.cost = std::numeric_limits<double>::infinity();
     int best_node = -1;
-    for (const auto& [distance, id] : candidates) {
-      if (distance - params.astar.goal_tolerance >= best.cost) break;
-      const Eigen::Vector3d& from = graph.node(id)->position;
-      const std::optional<Eigen::Vector3d> target =
-          linkTarget(map, aim, from, params.astar.robot_radius, params.max_target_pull);
-      if (!target) continue;
-      if (cylinderAstar(map, from, *target, params.astar, scratch.astar, scratch.trial) &&
-          scratch.trial.cost < best.cost) {
-        std::swap(best, scratch.trial);  // both keep their waypoint storage
-        best_node = id;
+    for (int pass = room ? 0 : 1; pass < 2 && best_node < 0; ++pass) {
+      const Eigen::Vector3d aim = pass == 0 ? *room : centroid;
+      const double shift = (aim - centroid).norm();  // candidates are sorted by centroid distance
+      for (const auto& [distance, id] : candidates) {
+        if (distance - shift - params.astar.goal_tolerance >= best.cost) break;
+        const Eigen::Vector3d& from = graph.node(id)->position;
+        const std::optional<Eigen::Vector3d> target =
+            linkTarget(map, aim, from, params.astar.robot_radius, params.max_target_pull);
+        if (!target) continue;
+        if (cylinderAstar(map, from, *target, params.astar, scratch.astar, scratch.trial) &&
+            scratch.trial.cost < best.cost) {
+          std::swap(best, scratch.trial);  // both keep their waypoint storage
+          best_node = id;
+        }
       }
     }
 
