@@ -40,7 +40,8 @@ graph:                     # Algorithm 2
     unknown_penalty: 1.5
     goal_tolerance: 0.6    # m, ε
     max_expansions: 30000  # at 8000 regions round bends went unlinked and were given up
-  max_target_pull: 3.0     # m, a DER centroid inside an obstacle is pulled back this far at most
+  max_target_pull: 3.0     # m, a DER centroid in an obstacle or unknown space is moved this far at most
+  room_first_volume: 50.0  # m³, up to this a region with its centroid in unknown space is aimed beside it first
 
 local_planner:             # Eq. (1)
   min_factor: 0.05         # floor that keeps each normalised factor in (0, 1]

@@ -188,17 +188,22 @@ void linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p, const De
     // fails once the rock is seen, and the region is given up (cave seed 12 ended at 37 % so).
     // The link goes to the known free place nearest it that sees the region, when there is one
     // and it can be linked; else to the centroid, as a centroid in a tunnel going on needs.
+    // A big region's centroid is as likely open space not yet seen (the robot arrived at the
+    // place beside it and gave the region up: tunnel seed 7 ended at 42 % so): there the place
+    // is only the fallback.
     std::optional<Eigen::Vector3d> room;
     if (map.isUnknown(centroid)) {
       room = nearestKnownRoom(map, centroid, der->points, params.astar.robot_radius,
                               params.max_target_pull);
     }
+    const bool room_first = der->polyhedron.volume() <= params.room_first_volume;
     Path& best = scratch.best;
     best.waypoints.clear();
     best.cost = std::numeric_limits<double>::infinity();
     int best_node = -1;
-    for (int pass = room ? 0 : 1; pass < 2 && best_node < 0; ++pass) {
-      const Eigen::Vector3d aim = pass == 0 ? *room : centroid;
+    for (int pass = 0; pass < 2 && best_node < 0; ++pass) {
+      if (!room && pass == (room_first ? 0 : 1)) continue;
+      const Eigen::Vector3d aim = (pass == 0) == room_first ? *room : centroid;
       const double shift = (aim - centroid).norm();  // candidates are sorted by centroid distance
       for (const auto& [distance, id] : candidates) {
         if (distance - shift - params.astar.goal_tolerance >= best.cost) break;

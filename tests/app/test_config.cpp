@@ -37,6 +37,7 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(file.explorer.path.body_radius, def.explorer.path.body_radius);
   EXPECT_EQ(file.explorer.path.max_expansions, def.explorer.path.max_expansions);
   EXPECT_EQ(file.explorer.graph.max_target_pull, def.explorer.graph.max_target_pull);
+  EXPECT_EQ(file.explorer.graph.room_first_volume, def.explorer.graph.room_first_volume);
   EXPECT_EQ(file.explorer.goal_continuation_radius, def.explorer.goal_continuation_radius);
   EXPECT_EQ(file.explorer.max_goal_failures, def.explorer.max_goal_failures);
   EXPECT_EQ(file.explorer.path_repair_range, def.explorer.path_repair_range);

@@ -18,6 +18,9 @@ namespace topex {
 struct GraphParams {
   double surrounding_radius = 20.0;     // m, SurroundingCoverageNodes Γ_c: node positions within this of p
   double max_frontier_link = 25.0;      // m, frontier nodes farther than this from a coverage node are not linked
+  // m³, a region up to this big whose centroid is in unknown space is linked to the known free
+  // place nearest it first, a bigger one to its centroid first
+  double room_first_volume = 50.0;
   double max_target_pull = 3.0;         // m, a DER centroid in an obstacle or unknown space is moved this far at most
   // A region given up leaves its place marked: a later region whose centroid is this close to
   // the mark, and not much bigger than the given-up one, is the same corner seen again (0: off).
