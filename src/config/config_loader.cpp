@@ -97,7 +97,6 @@ void readAll(Section root, TopexConfig& c) {
     s.real("max_frontier_link", c.explorer.graph.max_frontier_link, 0.0, kBig);
     s.real("max_target_pull", c.explorer.graph.max_target_pull, 0.0, 100.0);
     s.real("room_first_volume", c.explorer.graph.room_first_volume, 0.0, kBig);
-    s.real("given_up_radius", c.explorer.graph.given_up_radius, 0.0, kBig);
     readAstar(s.sub("astar"), c.explorer.graph.astar);
   }
   {

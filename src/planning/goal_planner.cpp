@@ -304,15 +304,6 @@ bool GoalPlanner::goalCovered() const {
   return node == nullptr || node->kind != NodeKind::Frontier || node->der_id != goal_der_;
 }
 
-bool GoalPlanner::unknownBeyond(const Eigen::Vector3d& p, const Eigen::Vector3d& goal) const {
-  // Straight on past the goal: unknown space before a wall means the frontier goes on there; a
-  // wall first is a dead end's, and coasting to it would only be flown back.
-  const Eigen::Vector3d ahead = goal - p;
-  if (ahead.norm() < 1e-6) return false;
-  return map_->castRay(goal, ahead.normalized(), params_.goal_continuation_radius).outcome ==
-         RayOutcome::Unknown;
-}
-
 bool GoalPlanner::coast(const Eigen::Vector3d& p) {
   // Over at the place, when the way there is blocked, or when a region appears near it (then
   // that region is the goal).

@@ -16,12 +16,6 @@ void GraphMaintainer::update(const Eigen::Vector3d& p, const DerUpdate& changes,
                              const OccupancyMap& map) {
   std::vector<int>& changed = ders_to_link_;
   changed.assign(changes.changed.begin(), changes.changed.end());
-  // Regions in the place of one given up are given up with it (GraphParams::given_up_radius).
-  if (!given_up_marks_.empty()) {
-    for (const auto& [id, der] : ders.regions()) {
-      if (!givenUp(id) && nearGivenUp(der)) given_up_.insert(id);
-    }
-  }
   std::erase_if(changed, [&](int id) { return givenUp(id); });
 
   if (changes.coverage_index >= 0) {  // Alg. 2
@@ -49,22 +43,7 @@ void GraphMaintainer::update(const Eigen::Vector3d& p, const DerUpdate& changes,
 
 void GraphMaintainer::giveUp(int der) {
   given_up_.insert(der);
-  if (std::optional<int> node = graph_.frontierNodeOfDer(der)) {
-    const GraphNode* n = graph_.node(*node);
-    if (builder_.params().given_up_radius > 0.0) given_up_marks_.push_back({n->position, n->volume});
-    graph_.removeNode(*node);
-  }
-}
-
-bool GraphMaintainer::nearGivenUp(const Der& der) const {
-  const double radius = builder_.params().given_up_radius;
-  if (radius <= 0.0) return false;
-  const Eigen::Vector3d c = der.polyhedron.centroid();
-  const double volume = der.polyhedron.volume();
-  for (const Mark& m : given_up_marks_) {
-    if ((m.centroid - c).norm() <= radius && volume <= std::max(2.0 * m.volume, 1.0)) return true;
-  }
-  return false;
+  if (std::optional<int> node = graph_.frontierNodeOfDer(der)) graph_.removeNode(*node);
 }
 
 void GraphMaintainer::relinkUnlinked(const Eigen::Vector3d& p, const DerSet& ders,

@@ -22,9 +22,6 @@ struct GraphParams {
   // place nearest it first, a bigger one to its centroid first
   double room_first_volume = 50.0;
   double max_target_pull = 3.0;         // m, a DER centroid in an obstacle or unknown space is moved this far at most
-  // A region given up leaves its place marked: a later region whose centroid is this close to
-  // the mark, and not much bigger than the given-up one, is the same corner seen again (0: off).
-  double given_up_radius = 0.0;         // m
   // Cylinder-Astar-Path-Planning for N_c–N_f links and N_c–N_c paths. The goal path's work
   // bound: at 8000 a region round a tunnel's bend got no link, was given up, and exploration
   // was called complete at 21–32 % (tunnel seed 3, cave seed 5; bench/RESULTS.md).

@@ -60,7 +60,6 @@ class GoalPlanner {
   bool goalCovered() const;  // the goal's frontier node is gone or now another region's
   // One period of coasting (ExplorerParams::coast_to_covered_goal); false when it is over.
   bool coast(const Eigen::Vector3d& p);
-  bool unknownBeyond(const Eigen::Vector3d& p, const Eigen::Vector3d& goal) const;
   bool pathBlocked(const Eigen::Vector3d& p) const;
   // ExplorerParams::path_repair_range: re-plans the stretch ahead that came too close to a
   // wall, keeping the goal and the rest of the path. False when nothing needed it or no

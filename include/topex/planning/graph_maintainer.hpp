@@ -68,12 +68,6 @@ class GraphMaintainer {
   // Where the robot flew since current_node_ became the current node, every track_spacing.
   std::vector<Eigen::Vector3d> track_;
   std::set<int> given_up_;  // DERs reached or unreachable without being covered
-  struct Mark {
-    Eigen::Vector3d centroid;
-    double volume = 0.0;
-  };
-  std::vector<Mark> given_up_marks_;  // where the given-up regions were (GraphParams::given_up_radius)
-  bool nearGivenUp(const Der& der) const;
   // Working memory of every update (STYLE.md rule 7): a period that adds no node or edge
   // allocates nothing once these have grown.
   GraphScratch scratch_;
