@@ -31,7 +31,9 @@ struct ExplorerParams {
   double goal_continuation_radius = 6.0;  // m, a covered goal's successor within this is followed
   // A goal whose region the coverage took before the robot got there, with no successor yet:
   // the robot flies on to where the goal was (mode "coast") and chooses again there, or as soon
-  // as a region appears near it, instead of turning round at once (false: choose at once).
+  // as a region appears near it, instead of turning round at once (false: choose at once, as
+  // Eq. (1) alone would). Off: with it on, the daemon's replay no longer reproduces a flight's
+  // setpoints (test_daemon_hil), cause not yet found (bench/RESULTS.md).
   bool coast_to_covered_goal = false;
   // m, on the way to a global goal a region whose viewpoint is this close (and nearer than the
   // goal) is explored first; 0 turns it off (the paper's Eq. (2) alone)
