@@ -40,7 +40,8 @@ graph:                     # Algorithm 2
     unknown_penalty: 1.5
     goal_tolerance: 0.6    # m, ε
     max_expansions: 30000  # at 8000 regions round bends went unlinked and were given up
-  max_target_pull: 3.0     # m, a DER centroid inside an obstacle is pulled back this far at most
+  max_target_pull: 3.0     # m, a DER centroid in an obstacle or unknown space is moved this far at most
+  room_first_volume: 50.0  # m³, up to this a region with its centroid in unknown space is aimed beside it first
 
 local_planner:             # Eq. (1)
   min_factor: 0.05         # floor that keeps each normalised factor in (0, 1]
@@ -54,6 +55,7 @@ explorer:
   coverage_spacing: 2.0    # m, a new coverage polyhedron after moving this far
   goal_reached_distance: 1.5  # m
   goal_continuation_radius: 6.0  # m, a covered goal's successor this close is followed on
+  coast_to_covered_goal: false  # true: with no successor, fly on to the covered goal's place first
   detour_radius: 12.0      # m, a region this close to a global route is explored on the way (0: off)
   start_free_radius: 1.0   # m, assumed free round the first pose
   max_goal_failures: 5     # planning failures before a region is given up
@@ -71,6 +73,9 @@ explorer:
     goal_tolerance: 0.6
     max_expansions: 30000
   path_check_radius: 0.4   # m, clearance the remaining path must keep as the map grows
+  path_repair_range: 4.0   # m, the stretch ahead re-planned when it comes too close to a wall (0: off)
+  path_repair_radius: 0.5  # m, "too close" for that stretch
+  path_reversal_clearance: 0.8  # m, the same for a turn sharper than 90° on it
 
 lidar:                     # the paper's VLP-16-like sensor
   rings: 16

@@ -96,6 +96,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("surrounding_radius", c.explorer.graph.surrounding_radius, 0.0, kBig);
     s.real("max_frontier_link", c.explorer.graph.max_frontier_link, 0.0, kBig);
     s.real("max_target_pull", c.explorer.graph.max_target_pull, 0.0, 100.0);
+    s.real("room_first_volume", c.explorer.graph.room_first_volume, 0.0, kBig);
     readAstar(s.sub("astar"), c.explorer.graph.astar);
   }
   {
@@ -115,10 +116,14 @@ void readAll(Section root, TopexConfig& c) {
     s.real("coverage_spacing", e.coverage_spacing, 0.1, 100.0);
     s.real("goal_reached_distance", e.goal_reached_distance, 0.1, 100.0);
     s.real("goal_continuation_radius", e.goal_continuation_radius, 0.0, 100.0);
+    s.boolean("coast_to_covered_goal", e.coast_to_covered_goal);
     s.real("detour_radius", e.detour_radius, 0.0, 100.0);
     s.integer("max_goal_failures", e.max_goal_failures, 1, 1000);
     s.real("start_free_radius", e.start_free_radius, 0.0, 10.0);
     s.real("path_check_radius", e.path_check_radius, 0.0, 5.0);
+    s.real("path_repair_range", e.path_repair_range, 0.0, 100.0);
+    s.real("path_repair_radius", e.path_repair_radius, 0.0, 5.0);
+    s.real("path_reversal_clearance", e.path_reversal_clearance, 0.0, 5.0);
     s.real("track_spacing", e.track_spacing, 0.05, 10.0);
     readAstar(s.sub("path_astar"), e.path);
   }

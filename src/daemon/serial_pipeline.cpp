@@ -30,6 +30,7 @@ ModeCode modeCode(const std::string& mode) noexcept {
   if (mode == "local") return ModeCode::Local;
   if (mode == "global") return ModeCode::Global;
   if (mode == "global-uncertain") return ModeCode::GlobalUncertain;
+  if (mode == "coast") return ModeCode::Coast;
   if (mode == "home") return ModeCode::Home;
   return ModeCode::Other;
 }
@@ -40,6 +41,7 @@ const char* modeName(ModeCode code) noexcept {
     case ModeCode::Local: return "local";
     case ModeCode::Global: return "global";
     case ModeCode::GlobalUncertain: return "global-uncertain";
+    case ModeCode::Coast: return "coast";
     case ModeCode::Home: return "home";
     case ModeCode::Other: return "other";
   }

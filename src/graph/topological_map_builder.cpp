@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 
 namespace topex {
@@ -66,6 +67,55 @@ std::optional<Eigen::Vector3d> linkTarget(const OccupancyMap& map, const Eigen::
     if (map.isSphereClear(x, robot_radius, true)) return x;
   }
   return std::nullopt;
+}
+
+// True when some of the region's points (up to 16 of them, spread over the list) can be seen
+// from x: the ray toward one gets within a down-sampling leaf of it.
+bool seesRegion(const OccupancyMap& map, const Eigen::Vector3d& x,
+                const std::vector<Eigen::Vector3d>& points) {
+  constexpr std::size_t kProbes = 16;
+  constexpr double kSlack = 0.5;  // m, a frontier point is a leaf's mean of the hits in it
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / kProbes);
+  for (std::size_t i = 0; i < points.size(); i += stride) {
+    const Eigen::Vector3d to = points[i] - x;
+    const double d = to.norm();
+    if (d < 1e-9) return true;
+    if (map.castRay(x, to / d, d + kSlack).distance >= d - kSlack) return true;
+  }
+  return false;
+}
+
+// The point nearest `centroid` with known free space all round the robot that sees some of the
+// region (a point with room only in unknown space may be over an unseen floor), within
+// `max_distance`, on a lattice of two map cells: shells of growing size round
+// it, stopping once no nearer point can come.
+std::optional<Eigen::Vector3d> nearestKnownRoom(const OccupancyMap& map,
+                                                const Eigen::Vector3d& centroid,
+                                                const std::vector<Eigen::Vector3d>& points,
+                                                double robot_radius, double max_distance) {
+  const double step = 2.0 * map.resolution();
+  const int shells = static_cast<int>(std::ceil(max_distance / step));
+  std::optional<Eigen::Vector3d> best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= shells && k * step < best_d; ++k) {
+    for (int i = -k; i <= k; ++i) {
+      for (int j = -k; j <= k; ++j) {
+        for (int l = -k; l <= k; ++l) {
+          if (std::max({std::abs(i), std::abs(j), std::abs(l)}) != k) continue;
+          const Eigen::Vector3d offset = step * Eigen::Vector3d(i, j, l);
+          const double d = offset.norm();
+          if (d > max_distance || d >= best_d) continue;
+          const Eigen::Vector3d x = centroid + offset;
+          if (map.isFree(x) && map.isSphereClear(x, robot_radius, /*unknown_is_free=*/false) &&
+              seesRegion(map, x, points)) {
+            best = x;
+            best_d = d;
+          }
+        }
+      }
+    }
+  }
+  return best;
 }
 
 bool polyhedraOverlap(const GraphNode& node, const ConvexPolyhedron& poly,
@@ -133,20 +183,39 @@ void linkFrontiers(const GraphParams& params, const Eigen::Vector3d& p, const De
       if (d <= params.max_frontier_link) candidates.emplace_back(d, id);
     }
     std::sort(candidates.begin(), candidates.end());
+    // A region's points lie on the surfaces the scans hit, so a centroid in unknown space is
+    // often in the rock behind one of them (inside a bend the region follows): planning into it
+    // fails once the rock is seen, and the region is given up (cave seed 12 ended at 37 % so).
+    // The link goes to the known free place nearest it that sees the region, when there is one
+    // and it can be linked; else to the centroid, as a centroid in a tunnel going on needs.
+    // A big region's centroid is as likely open space not yet seen (the robot arrived at the
+    // place beside it and gave the region up: tunnel seed 7 ended at 42 % so): there the place
+    // is only the fallback.
+    std::optional<Eigen::Vector3d> room;
+    if (map.isUnknown(centroid)) {
+      room = nearestKnownRoom(map, centroid, der->points, params.astar.robot_radius,
+                              params.max_target_pull);
+    }
+    const bool room_first = der->polyhedron.volume() <= params.room_first_volume;
     Path& best = scratch.best;
     best.waypoints.clear();
     best.cost = std::numeric_limits<double>::infinity();
     int best_node = -1;
-    for (const auto& [distance, id] : candidates) {
-      if (distance - params.astar.goal_tolerance >= best.cost) break;
-      const Eigen::Vector3d& from = graph.node(id)->position;
-      const std::optional<Eigen::Vector3d> target =
-          linkTarget(map, centroid, from, params.astar.robot_radius, params.max_target_pull);
-      if (!target) continue;
-      if (cylinderAstar(map, from, *target, params.astar, scratch.astar, scratch.trial) &&
-          scratch.trial.cost < best.cost) {
-        std::swap(best, scratch.trial);  // both keep their waypoint storage
-        best_node = id;
+    for (int pass = 0; pass < 2 && best_node < 0; ++pass) {
+      if (!room && pass == (room_first ? 0 : 1)) continue;
+      const Eigen::Vector3d aim = (pass == 0) == room_first ? *room : centroid;
+      const double shift = (aim - centroid).norm();  // candidates are sorted by centroid distance
+      for (const auto& [distance, id] : candidates) {
+        if (distance - shift - params.astar.goal_tolerance >= best.cost) break;
+        const Eigen::Vector3d& from = graph.node(id)->position;
+        const std::optional<Eigen::Vector3d> target =
+            linkTarget(map, aim, from, params.astar.robot_radius, params.max_target_pull);
+        if (!target) continue;
+        if (cylinderAstar(map, from, *target, params.astar, scratch.astar, scratch.trial) &&
+            scratch.trial.cost < best.cost) {
+          std::swap(best, scratch.trial);  // both keep their waypoint storage
+          best_node = id;
+        }
       }
     }
 

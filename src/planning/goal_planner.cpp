@@ -12,13 +12,16 @@ namespace topex {
 
 namespace {
 constexpr double kSkipNearRobot = 0.8;  // m
+// A repaired stretch rejoins the path this far past the trouble at least, so that the join is
+// not one more sharp turn beside the same wall.
+constexpr double kRejoinBeyond = 1.0;  // m
 }  // namespace
 
 GoalPlanner::GoalPlanner(const ExplorerParams& params) : params_(params) {}
 
 GoalPlanner::State GoalPlanner::state() const {
   return State{heading_, heading_anchor_, have_anchor_, goal_node_, goal_der_, mode_, path_,
-               failures_, detour_failed_};
+               failures_, detour_failed_, repair_declined_at_};
 }
 
 void GoalPlanner::restore(const State& state) {
@@ -31,15 +34,24 @@ void GoalPlanner::restore(const State& state) {
   path_ = state.path;
   failures_ = state.failures;
   detour_failed_ = state.detour_failed;
+  repair_declined_at_ = state.repair_declined_at;
 }
 
 void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphAccess& graph) {
   map_ = &map;
   access_ = &graph;
+  if (coasting()) {
+    if (coast(p)) {
+      map_ = nullptr;
+      access_ = nullptr;
+      return;
+    }
+    clearGoal();
+  }
   const bool valid = goalStillValid(p), blocked = pathBlocked(p);
   if (!valid || blocked) {
     bool ok = valid && replanToGoal(p);
-    if (!ok) ok = chooseGoal(p);
+    if (!ok) ok = chooseGoal(p, !valid && goalCovered());
     if (!ok && graph.graph().numNodes(NodeKind::Frontier) == 0 && graph.linkAllRegions()) {
       ok = chooseGoal(p);
     }
@@ -47,6 +59,7 @@ void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphA
   } else if (mode_.starts_with("global")) {
     pickUpOnTheWay(p);
   }
+  if (!path_.empty()) repairAhead(p);
   map_ = nullptr;
   access_ = nullptr;
 }
@@ -180,6 +193,90 @@ const Path& GoalPlanner::search(const Eigen::Vector3d& p, const Eigen::Vector3d&
 
 void GoalPlanner::takeSearched() { std::swap(path_, searched_.waypoints); }
 
+std::optional<GoalPlanner::Violation> GoalPlanner::tooCloseAhead(
+    std::span<const Eigen::Vector3d> path, const Eigen::Vector3d& p) const {
+  const double range = params_.path_repair_range;
+  if (range <= 0.0) return std::nullopt;
+  const double step = map_->resolution();
+  std::optional<Violation> v;
+  double arc = 0.0;
+  // The path starts at the waypoint before the robot (trimPassed): the walk starts where the
+  // robot is along its first segment, since the stretch behind it was flown.
+  Eigen::Vector3d a = p;
+  size_t first = 0;
+  if (path.size() >= 2) {
+    const Eigen::Vector3d ab = path[1] - path[0];
+    const double t =
+        std::clamp((p - path[0]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+    a = path[0] + t * ab;
+    first = 1;
+  }
+  for (size_t i = first; i < path.size(); ++i) {
+    const Eigen::Vector3d& b = path[i];
+    const double length = (b - a).norm();
+    const int samples = std::max(1, static_cast<int>(std::ceil(length / step)));
+    for (int k = 1; k <= samples; ++k) {
+      const double u = static_cast<double>(k) / samples;
+      const Eigen::Vector3d q = a + (b - a) * u;
+      const double s = arc + length * u;
+      if (!v) {
+        if (s > range) return std::nullopt;
+        if ((q - p).norm() < kSkipNearRobot) continue;  // where the robot already is
+        // A reversal (a turn sharper than 90°) needs more room: the robot swings wide in it.
+        const bool reversal =
+            k == samples && i + 1 < path.size() && (b - a).dot(path[i + 1] - b) < 0.0;
+        const double room =
+            reversal ? params_.path_reversal_clearance : params_.path_repair_radius;
+        if (!map_->isSphereClear(q, room, /*unknown_is_free=*/true)) {
+          v = Violation{q, s, q, i};
+        }
+      } else if (s > v->at_arc + range) {
+        return std::nullopt;  // no clear place to rejoin the path near it
+      } else if (s >= v->at_arc + kRejoinBeyond &&
+                 map_->isSphereClear(q, params_.path.robot_radius, /*unknown_is_free=*/true)) {
+        v->resume = q;
+        v->resume_index = k == samples ? i + 1 : i;
+        return v;
+      }
+    }
+    arc += length;
+    a = b;
+  }
+  // Close to a wall up to the path's end: that is the goal's own place, which arriving at
+  // settles.
+  return std::nullopt;
+}
+
+bool GoalPlanner::repairAhead(const Eigen::Vector3d& p) {
+  const std::optional<Violation> v = tooCloseAhead(path_, p);
+  if (!v) return false;
+  if (repair_declined_at_ && (*repair_declined_at_ - v->at).norm() < params_.path_repair_radius) {
+    return false;
+  }
+  const Path& detour = search(p, v->resume);
+  if (detour.found()) {
+    std::vector<Eigen::Vector3d> repaired = shortcut(detour.waypoints, p);
+    if ((repaired.back() - v->resume).norm() > 1e-6) repaired.push_back(v->resume);
+    double join_arc = 0.0;
+    Eigen::Vector3d a = p;
+    for (const Eigen::Vector3d& w : repaired) {
+      join_arc += (w - a).norm();
+      a = w;
+    }
+    repaired.insert(repaired.end(), path_.begin() + static_cast<long>(v->resume_index),
+                    path_.end());
+    // Better only if the new stretch keeps its distance all the way to where it rejoins.
+    const std::optional<Violation> left = tooCloseAhead(repaired, p);
+    if ((!left || left->at_arc > join_arc) && polylineClear(repaired, p, &p)) {
+      path_ = std::move(repaired);
+      repair_declined_at_.reset();
+      return true;
+    }
+  }
+  repair_declined_at_ = v->at;
+  return false;
+}
+
 bool GoalPlanner::pathBlocked(const Eigen::Vector3d& p) const {
   if (path_.empty()) return false;
   return !polylineClear(path_, p, &p);
@@ -201,7 +298,22 @@ std::vector<Eigen::Vector3d> GoalPlanner::shortcut(std::vector<Eigen::Vector3d> 
   return out;
 }
 
-bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p) {
+bool GoalPlanner::goalCovered() const {
+  if (goal_node_ < 0 || path_.empty()) return false;
+  const GraphNode* node = graph().node(goal_node_);
+  return node == nullptr || node->kind != NodeKind::Frontier || node->der_id != goal_der_;
+}
+
+bool GoalPlanner::coast(const Eigen::Vector3d& p) {
+  // Over at the place, when the way there is blocked, or when a region appears near it (then
+  // that region is the goal).
+  if (path_.empty() || (path_.back() - p).norm() <= params_.goal_reached_distance) return false;
+  if (pathBlocked(p)) return false;
+  continueToward(p, path_.back());
+  return true;
+}
+
+bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p, bool goal_covered) {
   // A goal that was reached (or abandoned) without its region being covered would be chosen
   // again forever; give it up.
   if (goal_der_ >= 0 && !path_.empty() && (path_.back() - p).norm() <= params_.goal_reached_distance &&
@@ -218,6 +330,13 @@ bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p) {
   // the intent and follow it (a dead-end's end wall, the far part of a hall), instead of letting
   // Eq. (1) swing the robot back and forth between two far frontiers.
   if (had_goal && (old_goal - p).norm() > params_.goal_reached_distance && continueToward(p, old_goal)) {
+    return true;
+  }
+  // No successor yet: the frontier beyond a covered goal is often seen again a few metres on.
+  if (goal_covered && params_.coast_to_covered_goal &&
+      (old_goal - p).norm() > params_.goal_reached_distance &&
+      !pathBlocked(p)) {
+    mode_ = "coast";
     return true;
   }
   if (planLocal(p)) return true;

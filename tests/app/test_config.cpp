@@ -37,8 +37,13 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(file.explorer.path.body_radius, def.explorer.path.body_radius);
   EXPECT_EQ(file.explorer.path.max_expansions, def.explorer.path.max_expansions);
   EXPECT_EQ(file.explorer.graph.max_target_pull, def.explorer.graph.max_target_pull);
+  EXPECT_EQ(file.explorer.graph.room_first_volume, def.explorer.graph.room_first_volume);
   EXPECT_EQ(file.explorer.goal_continuation_radius, def.explorer.goal_continuation_radius);
   EXPECT_EQ(file.explorer.max_goal_failures, def.explorer.max_goal_failures);
+  EXPECT_EQ(file.explorer.path_repair_range, def.explorer.path_repair_range);
+  EXPECT_EQ(file.explorer.path_repair_radius, def.explorer.path_repair_radius);
+  EXPECT_EQ(file.explorer.path_reversal_clearance, def.explorer.path_reversal_clearance);
+  EXPECT_EQ(file.explorer.coast_to_covered_goal, def.explorer.coast_to_covered_goal);
   EXPECT_EQ(file.vehicle.lookahead, def.vehicle.lookahead);
   EXPECT_EQ(file.lidar.rings, def.lidar.rings);
   EXPECT_EQ(file.lidar.horizontal_resolution_deg, def.lidar.horizontal_resolution_deg);

@@ -89,5 +89,16 @@ TEST(SerialPipeline, AFloodOfStaleScansIsShedOrDroppedNotQueued) {
   EXPECT_EQ(p.scan_seq, kScans - 1);
 }
 
+
+TEST(ModeCode, EveryModeThePlannersReportKeepsItsName) {
+  // The stats carry the mode as a code; a mode without one would read "other".
+  for (const char* mode : {"local", "global", "global-uncertain", "coast", "home"}) {
+    EXPECT_NE(modeCode(mode), ModeCode::Other) << mode;
+    EXPECT_STREQ(modeName(modeCode(mode)), mode);
+  }
+  EXPECT_EQ(modeCode("frontier"), ModeCode::Other);
+  EXPECT_STREQ(modeName(modeCode("")), "");
+}
+
 }  // namespace
 }  // namespace topex::daemon

@@ -419,5 +419,43 @@ TEST(TopologicalMapBuilder, FrontierNodeOfVanishedDerIsRemoved) {
   EXPECT_EQ(graph.numNodes(NodeKind::Coverage), 1);
 }
 
+
+TEST(TopologicalMapBuilder, RegionRoundTheInsideOfABendIsAimedAtTheFreeSpaceBesideIt) {
+  // A corridor along x turns into one along y at x = 3…6; the block x < 3, y > 1.5 is the
+  // inside of the bend. The region is the block's two faces seen so far, so its centroid lies
+  // 1 m into the block, in unknown space: planning into it cannot succeed.
+  const Scene scene{Box(V(-6, -1.5, -1.5), V(6, 10, 1.5)), {Box(V(-6, 1.5, -1.5), V(3, 10, 1.5))}};
+  OccupancyMap map;
+  scan(map, scene, V(0, 0, 0));
+  scan(map, scene, V(4.5, 0, 0));
+  std::vector<V> points;
+  for (double t = 0.0; t <= 4.0 + 1e-9; t += 0.3) {
+    for (double z = -1.0; z <= 1.0 + 1e-9; z += 0.5) {
+      points.emplace_back(3.0, 1.5 + t, z);  // the block's face toward the y corridor
+      points.emplace_back(3.0 - t, 1.5, z);  // and toward the x corridor
+    }
+  }
+  PolyhedronSet coverage;
+  DerSet ders;
+  TopologicalGraph graph;
+  TopologicalMapBuilder builder;
+  const std::vector<int> changed = ders.update(points, map, coverage);
+  ASSERT_EQ(ders.regions().size(), 1u);
+  const V centroid = ders.regions().begin()->second.polyhedron.centroid();
+  ASSERT_TRUE(map.isUnknown(centroid));
+  ASSERT_TRUE(map.isSphereClear(centroid, builder.params().astar.robot_radius, true));
+
+  const int i0 = coverage.add(boxPolyhedron(V(-1, -1, -1), V(1, 1, 1)));
+  const auto r = builder.addCoverage(V(0, 0, 0), i0, coverage, ders, changed, map, graph);
+  ASSERT_EQ(r.added_frontier_nodes.size(), 1u);
+  const int f = r.added_frontier_nodes.front();
+  EXPECT_TRUE(graph.node(f)->position.isApprox(centroid));  // coverage still takes it there
+  const auto e = graph.edge(r.coverage_node, f);
+  ASSERT_TRUE(e.has_value());
+  const V end = e->path.back();
+  EXPECT_TRUE(map.isFree(end));  // in the corridor, where the robot can see the faces
+  EXPECT_LE((end - centroid).norm(), builder.params().max_target_pull + 0.7);
+}
+
 }  // namespace
 }  // namespace topex

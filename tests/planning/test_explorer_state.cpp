@@ -100,6 +100,7 @@ TEST(ExplorerState, RoundTripKeepsEveryPart) {
   ExplorerState s = stateOf(mission().explorer, mission().pose);
   // Detours found out of reach are rare in 40 s of the T world: two stand in for them.
   s.planner.detour_failed.insert({3, 17});
+  s.planner.repair_declined_at = V(4.5, -2.0, 1.25);
   const StateFile f = read(bytesOf(s));
   const ExplorerState& r = f.state;
   EXPECT_EQ(f.meta.saved_unix_ms, 1234567);
@@ -181,6 +182,7 @@ TEST(ExplorerState, RoundTripKeepsEveryPart) {
   expectSamePath(p.path, q.path, "planner path");
   EXPECT_EQ(q.failures, p.failures);
   EXPECT_EQ(q.detour_failed, p.detour_failed);
+  EXPECT_EQ(q.repair_declined_at, p.repair_declined_at);
 }
 
 TEST(ExplorerState, ARestoredExplorerPlansAsTheOriginalGoesOn) {
@@ -324,7 +326,7 @@ TEST_F(CorruptState, OtherVersionsAndFilesAreRefused) {
   std::string v1 = good();
   const std::uint32_t one = 1;  // before the goal planner kept its failed detours
   std::memcpy(v1.data() + 8, &one, sizeof one);
-  EXPECT_EQ(refusal(v1), "format version 1; this build reads version 2");
+  EXPECT_EQ(refusal(v1), "format version 1; this build reads version 3");
 
   std::string other = good();
   other[0] = 'X';

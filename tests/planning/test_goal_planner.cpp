@@ -154,5 +154,160 @@ TEST(GoalPlanner, AHoverNextToUnknownSpaceKeepsItsPath) {
   EXPECT_NE(second.path(), state.path);
 }
 
+
+// Every point of the path from 0.8 m past p on keeps `radius` from the map's occupied cells.
+bool keepsClear(const OccupancyMap& map, const std::vector<V>& path, const V& p, double radius) {
+  V a = p;
+  for (const V& b : path) {
+    for (int k = 0; k <= 50; ++k) {
+      const V q = a + (b - a) * (k / 50.0);
+      if ((q - p).norm() >= 0.8 && !map.isSphereClear(q, radius, true)) return false;
+    }
+    a = b;
+  }
+  return true;
+}
+
+// A room 22 m by 6 m, scanned along y = -1, and a goal 10 m ahead of the robot.
+struct FinRoom {
+  test::SyntheticWorld world;
+  OccupancyMap map;
+  TopologicalGraph g;
+  int node = -1, goal = -1;
+  FinRoom(const std::vector<test::Box>& solids, const V& interior_hi) {
+    world.interior = {V(-2, -3, -1.5), interior_hi};
+    world.solids = solids;
+    const std::vector<V> dirs = fibonacciSphere(4000);
+    for (double x = 0; x <= 18; x += 1) map.insertScan(world.scan(V(x, -1, 0), dirs), V(x, -1, 0));
+  }
+  GoalPlanner::State stateFor(const V& from, const std::vector<V>& path) {
+    node = g.addCoverageNode(from, 0);
+    goal = g.addFrontierNode(7, path.back(), 20.0);
+    g.addEdge(node, goal, (path.back() - from).norm(), {from, path.back()});
+    GoalPlanner::State s;
+    s.goal_node = goal;
+    s.goal_der = 7;
+    s.mode = "local";
+    s.path = path;
+    return s;
+  }
+};
+
+TEST(GoalPlanner, AStretchAheadThatCameCloseToAWallIsReplannedRoundIt) {
+  // A fin from the far wall reaches to 0.45 m of the path 3 m ahead: seen after the path was
+  // made, as an edge's path is made while the wall is unknown. The re-check's 0.4 m passes it.
+  FinRoom room({{V(8, 0.4, -1.5), V(9, 3, 1.5)}}, V(20, 3, 1.5));
+  const V p(5, -0.05, 0), goal(15, -0.05, 0);
+  const GoalPlanner::State state = room.stateFor(p, {p, goal});
+  ASSERT_TRUE(keepsClear(room.map, state.path, p, 0.4));
+  ASSERT_FALSE(keepsClear(room.map, state.path, p, 0.5));
+  TestAccess access(room.g);
+  access.current = room.node;
+  for (const double range : {4.0, 0.0}) {
+    SCOPED_TRACE(range);
+    ExplorerParams params;
+    params.path_repair_range = range;
+    GoalPlanner planner(params);
+    planner.restore(state);
+    planner.plan(p, room.map, access);
+    ASSERT_TRUE(planner.hasGoal());
+    EXPECT_EQ(planner.mode(), "local");
+    EXPECT_EQ(planner.path().back(), goal);  // the goal and the path's far part stand
+    if (range > 0.0) {
+      EXPECT_TRUE(keepsClear(room.map, planner.path(), p, params.path_repair_radius));
+      // Only the stretch by the fin was flown round: the path is back on y = -0.05 by x = 10.
+      EXPECT_LE(planner.path().size(), 6u);
+    } else {
+      EXPECT_EQ(planner.path(), state.path);
+    }
+  }
+}
+
+TEST(GoalPlanner, AReversalBesideAWallIsReplannedWithMoreRoom) {
+  // The path climbs to 0.7 m of the room's far wall (y = 3.7), turns back 135° and goes on:
+  // joined edge paths leave such kinks, and the robot swings wide of them into the wall.
+  FinRoom room({}, V(20, 3.7, 1.5));
+  const V p(0, 0, 0), kink(0, 3, 0), goal(8, 2.5, 0);
+  const GoalPlanner::State state = room.stateFor(p, {p, kink, V(0.5, 2.5, 0), goal});
+  TestAccess access(room.g);
+  access.current = room.node;
+  for (const double reversal_clearance : {0.8, 0.5}) {
+    SCOPED_TRACE(reversal_clearance);
+    ExplorerParams params;
+    params.path_reversal_clearance = reversal_clearance;
+    ASSERT_TRUE(keepsClear(room.map, state.path, p, params.path_repair_radius));
+    GoalPlanner planner(params);
+    planner.restore(state);
+    planner.plan(p, room.map, access);
+    ASSERT_TRUE(planner.hasGoal());
+    EXPECT_EQ(planner.path().back(), goal);
+    if (reversal_clearance > params.path_repair_radius) {
+      for (const V& w : planner.path()) EXPECT_LT(w.y(), 2.9);  // the kink is cut off
+    } else {
+      EXPECT_EQ(planner.path(), state.path);  // 0.7 m is room enough for a plain stretch
+    }
+  }
+}
+
+TEST(GoalPlanner, ACoveredGoalWithNothingBeyondItIsFlownOnTo) {
+  // The far end's region is taken by the coverage while the robot is 6 m short of it, and a
+  // region back in the side room is the only one left: coasting flies on to where the goal
+  // was and chooses there, or on the way as soon as a region turns up near it.
+  for (const bool coast : {true, false}) {
+    SCOPED_TRACE(coast);
+    Corridor c;
+    ExplorerParams params;
+    params.coast_to_covered_goal = coast;
+    GoalPlanner planner(params);
+    TestAccess access(c.g);
+    access.current = c.c3;
+    planner.plan(V(30, 0, 0), c.map, access);
+    ASSERT_EQ(planner.mode(), "local");
+    ASSERT_LT((planner.path().back() - V(38, 0, 0)).norm(), 1.0);
+
+    c.g.removeNode(c.far);
+    const int side = c.g.addFrontierNode(1, V(20, 5, 0), 5.0);
+    c.link(c.c2, side);
+    planner.plan(V(32, 0, 0), c.map, access);
+    ASSERT_TRUE(planner.hasGoal());
+    if (!coast) {
+      EXPECT_NE(planner.mode(), "coast");
+      EXPECT_LT((planner.path().back() - V(20, 5, 0)).norm(), 1.5);
+      continue;
+    }
+    EXPECT_EQ(planner.mode(), "coast");
+    EXPECT_LT((planner.path().back() - V(38, 0, 0)).norm(), 1.0);
+    planner.plan(V(34, 0, 0), c.map, access);
+    EXPECT_EQ(planner.mode(), "coast");
+
+    // A region appears 1 m short of the old goal: it is the goal now.
+    const int beyond = c.g.addFrontierNode(2, V(37, 0, 0), 8.0);
+    c.link(c.c3, beyond);
+    planner.plan(V(35, 0, 0), c.map, access);
+    EXPECT_EQ(planner.mode(), "local");
+    EXPECT_LT((planner.path().back() - V(37, 0, 0)).norm(), 1.0);
+  }
+}
+
+TEST(GoalPlanner, CoastingEndsAtTheOldGoalsPlace) {
+  Corridor c;
+  ExplorerParams params;
+  params.coast_to_covered_goal = true;
+  GoalPlanner planner(params);
+  TestAccess access(c.g);
+  access.current = c.c3;
+  planner.plan(V(30, 0, 0), c.map, access);
+  c.g.removeNode(c.far);
+  const int side = c.g.addFrontierNode(1, V(20, 5, 0), 5.0);
+  c.link(c.c2, side);
+  planner.plan(V(32, 0, 0), c.map, access);
+  ASSERT_EQ(planner.mode(), "coast");
+  // Arrived where the goal was, with nothing near: the side room is chosen.
+  planner.plan(V(37.5, 0, 0), c.map, access);
+  ASSERT_TRUE(planner.hasGoal());
+  EXPECT_NE(planner.mode(), "coast");
+  EXPECT_LT((planner.path().back() - V(20, 5, 0)).norm(), 1.5);
+}
+
 }  // namespace
 }  // namespace topex

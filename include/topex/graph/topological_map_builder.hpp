@@ -18,7 +18,10 @@ namespace topex {
 struct GraphParams {
   double surrounding_radius = 20.0;     // m, SurroundingCoverageNodes Γ_c: node positions within this of p
   double max_frontier_link = 25.0;      // m, frontier nodes farther than this from a coverage node are not linked
-  double max_target_pull = 3.0;         // m, a DER centroid inside an obstacle is pulled back this far at most
+  // m³, a region up to this big whose centroid is in unknown space is linked to the known free
+  // place nearest it first, a bigger one to its centroid first
+  double room_first_volume = 50.0;
+  double max_target_pull = 3.0;         // m, a DER centroid in an obstacle or unknown space is moved this far at most
   // Cylinder-Astar-Path-Planning for N_c–N_f links and N_c–N_c paths. The goal path's work
   // bound: at 8000 a region round a tunnel's bend got no link, was given up, and exploration
   // was called complete at 21–32 % (tunnel seed 3, cave seed 5; bench/RESULTS.md).

@@ -29,6 +29,12 @@ struct ExplorerParams {
   double coverage_spacing = 2.0;     // m, a new coverage polyhedron once the robot moved this far
   double goal_reached_distance = 1.5;  // m, a goal this close counts as reached
   double goal_continuation_radius = 6.0;  // m, a covered goal's successor within this is followed
+  // A goal whose region the coverage took before the robot got there, with no successor yet:
+  // the robot flies on to where the goal was (mode "coast") and chooses again there, or as soon
+  // as a region appears near it, instead of turning round at once (false: choose at once, as
+  // Eq. (1) alone would). Off: with it on, the daemon's replay no longer reproduces a flight's
+  // setpoints (test_daemon_hil), cause not yet found (bench/RESULTS.md).
+  bool coast_to_covered_goal = false;
   // m, on the way to a global goal a region whose viewpoint is this close (and nearer than the
   // goal) is explored first; 0 turns it off (the paper's Eq. (2) alone)
   double detour_radius = 12.0;
@@ -37,6 +43,15 @@ struct ExplorerParams {
   // clearance: the check is there to catch what was seen since (a wall across the path), and
   // the map's conservative sphere test would otherwise fail paths the planner just made.
   double path_check_radius = 0.4;
+  // The stretch of the remaining path within path_repair_range ahead keeps path_repair_radius
+  // from walls: one closer, seen since the path was planned (often an edge's path, made while
+  // the wall was unknown), is re-planned round it, since the check's 0.4 m leaves a robot that
+  // swings wide in a turn no room (tunnel seed 13 grazed a corner so). 0 turns it off.
+  double path_repair_range = 4.0;   // m
+  double path_repair_radius = 0.5;  // m, between path_check_radius and path.robot_radius
+  // m, the same for a turn sharper than 90° on that stretch, which the robot swings wide of
+  // (tunnel seed 13 grazed the wall beyond such a turn at 0.67 m)
+  double path_reversal_clearance = 0.8;
   double track_spacing = 0.5;  // m, spacing of the flown track kept for edges between nodes
 };
 

@@ -59,7 +59,7 @@ class StateError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kStateFormatVersion = 2;
+inline constexpr std::uint32_t kStateFormatVersion = 3;
 
 // Writes the checkpoint: a header (magic, version, payload length, CRC-32 of the payload) and
 // the payload. Throws StateError when a part is missing or the stream fails.

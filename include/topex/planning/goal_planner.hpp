@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -32,6 +33,7 @@ class GoalPlanner {
     std::vector<Eigen::Vector3d> path;
     std::map<int, int> failures;
     std::set<int> detour_failed;
+    std::optional<Eigen::Vector3d> repair_declined_at;
   };
 
   explicit GoalPlanner(const ExplorerParams& params);
@@ -48,13 +50,29 @@ class GoalPlanner {
   // Drops the waypoints the robot has already passed.
   void trimPassed(const Eigen::Vector3d& p);
 
-  bool hasGoal() const { return goal_node_ >= 0; }
+  bool hasGoal() const { return goal_node_ >= 0 || coasting(); }
   const std::vector<Eigen::Vector3d>& path() const { return path_; }
   const std::string& mode() const { return mode_; }
 
  private:
   bool goalStillValid(const Eigen::Vector3d& p) const;
+  bool coasting() const { return mode_ == "coast"; }
+  bool goalCovered() const;  // the goal's frontier node is gone or now another region's
+  // One period of coasting (ExplorerParams::coast_to_covered_goal); false when it is over.
+  bool coast(const Eigen::Vector3d& p);
   bool pathBlocked(const Eigen::Vector3d& p) const;
+  // ExplorerParams::path_repair_range: re-plans the stretch ahead that came too close to a
+  // wall, keeping the goal and the rest of the path. False when nothing needed it or no
+  // better stretch was found.
+  bool repairAhead(const Eigen::Vector3d& p);
+  struct Violation {
+    Eigen::Vector3d at;       // the first sample too close to a wall
+    double at_arc = 0.0;      // m along the path from p
+    Eigen::Vector3d resume;   // the first sample after it with the planning clearance
+    size_t resume_index = 0;  // path[resume_index…] follow resume
+  };
+  std::optional<Violation> tooCloseAhead(std::span<const Eigen::Vector3d> path,
+                                         const Eigen::Vector3d& p) const;
   Eigen::Vector3d viewpointOf(int frontier_node) const;
   bool flyable(const Path& path, const Eigen::Vector3d& p) const;
   // Cylinder A* from p to `goal` on the planner's own scratch, into `searched_`: once they have
@@ -73,7 +91,7 @@ class GoalPlanner {
                     const Eigen::Vector3d& p) const;
   std::vector<Eigen::Vector3d> shortcut(std::vector<Eigen::Vector3d> path,
                                         const Eigen::Vector3d& p) const;
-  bool chooseGoal(const Eigen::Vector3d& p);
+  bool chooseGoal(const Eigen::Vector3d& p, bool goal_covered = false);
   bool continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d& old_goal);
   bool planLocal(const Eigen::Vector3d& p);
   bool pickUpOnTheWay(const Eigen::Vector3d& p);
@@ -102,6 +120,8 @@ class GoalPlanner {
   std::set<int> detour_failed_;  // frontier nodes found out of reach as detours on this route
   CylinderAstarScratch astar_scratch_;
   Path searched_;  // the last search's path
+  // Where the last repair that found nothing better was: not tried again there every period.
+  std::optional<Eigen::Vector3d> repair_declined_at_;
 };
 
 }  // namespace topex
