@@ -55,7 +55,8 @@ explorer:
   coverage_spacing: 2.0    # m, a new coverage polyhedron after moving this far
   goal_reached_distance: 1.5  # m
   goal_continuation_radius: 6.0  # m, a covered goal's successor this close is followed on
-  coast_to_covered_goal: false  # true: with no successor, fly on to the covered goal's place first
+  region_moved_distance: 2.0     # m, a region reached uncovered that moved this far since chosen is chosen afresh, not given up
+  coast_to_covered_goal: true  # true: with no successor, fly on to the covered goal's place first
   detour_radius: 12.0      # m, a region this close to a global route is explored on the way (0: off)
   start_free_radius: 1.0   # m, assumed free round the first pose
   max_goal_failures: 5     # planning failures before a region is given up

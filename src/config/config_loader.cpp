@@ -116,6 +116,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("coverage_spacing", e.coverage_spacing, 0.1, 100.0);
     s.real("goal_reached_distance", e.goal_reached_distance, 0.1, 100.0);
     s.real("goal_continuation_radius", e.goal_continuation_radius, 0.0, 100.0);
+    s.real("region_moved_distance", e.region_moved_distance, 0.0, 100.0);
     s.boolean("coast_to_covered_goal", e.coast_to_covered_goal);
     s.real("detour_radius", e.detour_radius, 0.0, 100.0);
     s.integer("max_goal_failures", e.max_goal_failures, 1, 1000);

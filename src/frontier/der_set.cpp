@@ -3,6 +3,7 @@
 #include "topex/common/map_assign.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -206,19 +207,24 @@ void DerSet::update(std::span<const Eigen::Vector3d> frontier_points, const Occu
   std::erase_if(touched, [&](int id) { return regions_.count(id) == 0; });
 }
 
-DerSet::Pruned DerSet::pruneCovered(const ConvexPolyhedron& coverage) {
+DerSet::Pruned DerSet::pruneCovered(const ConvexPolyhedron& coverage, double point_margin) {
   Pruned result;
   HullScratch scratch;
-  pruneCovered(coverage, scratch, result);
+  pruneCovered(coverage, point_margin, scratch, result);
   return result;
 }
 
-void DerSet::pruneCovered(const ConvexPolyhedron& coverage, HullScratch& scratch, Pruned& out) {
+void DerSet::pruneCovered(const ConvexPolyhedron& coverage, double point_margin,
+                          HullScratch& scratch, Pruned& out) {
+  assert(point_margin >= 0.0);
   out.removed.clear();
   out.changed.clear();
+  Eigen::AlignedBox3d reach = coverage.boundingBox();
+  reach.min().array() -= point_margin;
+  reach.max().array() += point_margin;
   for (auto it = regions_.begin(); it != regions_.end();) {
     Der& region = it->second;
-    if (!coverage.boundingBox().intersects(region.polyhedron.boundingBox())) {
+    if (!reach.intersects(region.polyhedron.boundingBox())) {
       ++it;
       continue;
     }
@@ -226,7 +232,11 @@ void DerSet::pruneCovered(const ConvexPolyhedron& coverage, HullScratch& scratch
     bool drop = coverage.contains(region.polyhedron.centroid());
     if (!drop) {
       const std::size_t before = region.points.size();
-      std::erase_if(region.points, [&](const Eigen::Vector3d& p) { return coverage.contains(p); });
+      // With the margin, a region of wall points just beyond the rays' ends (where a ray
+      // stops, short of the occupied cell its hit lies in) goes as a new point there would not
+      // have become frontier.
+      std::erase_if(region.points,
+                    [&](const Eigen::Vector3d& p) { return coverage.contains(p, point_margin); });
       if (region.points.size() == before) {
         ++it;
         continue;

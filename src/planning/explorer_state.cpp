@@ -264,6 +264,7 @@ void writePayload(Writer& w, const ExplorerState& s, const StateMeta& meta) {
   for (int node : p.detour_failed) w.i32(node);
   w.u8(p.repair_declined_at ? 1 : 0);
   if (p.repair_declined_at) w.vec(*p.repair_declined_at);
+  w.vec(p.goal_region_at);
   w.end();
 }
 
@@ -399,6 +400,7 @@ StateFile readPayload(Reader& r, const ExplorerParams& params) {
     const std::size_t detour_failed = r.count(4);
     for (std::size_t i = 0; i < detour_failed; ++i) p.detour_failed.insert(r.i32());
     if (r.flag()) p.repair_declined_at = r.vec();
+    p.goal_region_at = r.vec();
   }
   r.end();
   if (!r.atEnd()) r.fail("bytes after the last section");

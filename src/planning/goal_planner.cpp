@@ -15,13 +15,15 @@ constexpr double kSkipNearRobot = 0.8;  // m
 // A repaired stretch rejoins the path this far past the trouble at least, so that the join is
 // not one more sharp turn beside the same wall.
 constexpr double kRejoinBeyond = 1.0;  // m
+constexpr double kClearanceStep = 0.05;  // m, the resolution clearanceAt measures in
 }  // namespace
 
 GoalPlanner::GoalPlanner(const ExplorerParams& params) : params_(params) {}
 
 GoalPlanner::State GoalPlanner::state() const {
-  return State{heading_, heading_anchor_, have_anchor_, goal_node_, goal_der_, mode_, path_,
-               failures_, detour_failed_, repair_declined_at_};
+  return State{heading_,  heading_anchor_, have_anchor_,   goal_node_,
+               goal_der_, goal_region_at_, mode_,          path_,
+               failures_, detour_failed_,  repair_declined_at_};
 }
 
 void GoalPlanner::restore(const State& state) {
@@ -30,6 +32,7 @@ void GoalPlanner::restore(const State& state) {
   have_anchor_ = state.have_anchor;
   goal_node_ = state.goal_node;
   goal_der_ = state.goal_der;
+  goal_region_at_ = state.goal_region_at;
   mode_ = state.mode;
   path_ = state.path;
   failures_ = state.failures;
@@ -62,6 +65,14 @@ void GoalPlanner::plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphA
   if (!path_.empty()) repairAhead(p);
   map_ = nullptr;
   access_ = nullptr;
+}
+
+void GoalPlanner::setGoal(int frontier_node) {
+  const GraphNode* node = graph().node(frontier_node);
+  assert(node != nullptr && node->kind == NodeKind::Frontier);
+  goal_node_ = frontier_node;
+  goal_der_ = node->der_id;
+  goal_region_at_ = node->position;
 }
 
 void GoalPlanner::clearGoal() {
@@ -194,7 +205,7 @@ const Path& GoalPlanner::search(const Eigen::Vector3d& p, const Eigen::Vector3d&
 void GoalPlanner::takeSearched() { std::swap(path_, searched_.waypoints); }
 
 std::optional<GoalPlanner::Violation> GoalPlanner::tooCloseAhead(
-    std::span<const Eigen::Vector3d> path, const Eigen::Vector3d& p) const {
+    std::span<const Eigen::Vector3d> path, const Eigen::Vector3d& p, bool reversals) const {
   const double range = params_.path_repair_range;
   if (range <= 0.0) return std::nullopt;
   const double step = map_->resolution();
@@ -224,7 +235,7 @@ std::optional<GoalPlanner::Violation> GoalPlanner::tooCloseAhead(
         if ((q - p).norm() < kSkipNearRobot) continue;  // where the robot already is
         // A reversal (a turn sharper than 90°) needs more room: the robot swings wide in it.
         const bool reversal =
-            k == samples && i + 1 < path.size() && (b - a).dot(path[i + 1] - b) < 0.0;
+            reversals && k == samples && i + 1 < path.size() && (b - a).dot(path[i + 1] - b) < 0.0;
         const double room =
             reversal ? params_.path_reversal_clearance : params_.path_repair_radius;
         if (!map_->isSphereClear(q, room, /*unknown_is_free=*/true)) {
@@ -247,6 +258,17 @@ std::optional<GoalPlanner::Violation> GoalPlanner::tooCloseAhead(
   return std::nullopt;
 }
 
+double GoalPlanner::clearanceAt(const Eigen::Vector3d& q) const {
+  // Steps up to the reversal clearance, the most any check here asks for.
+  double clear = 0.0;
+  for (double r = params_.path_check_radius; r <= params_.path_reversal_clearance + 1e-9;
+       r += kClearanceStep) {
+    if (!map_->isSphereClear(q, r, /*unknown_is_free=*/true)) break;
+    clear = r;
+  }
+  return clear;
+}
+
 bool GoalPlanner::repairAhead(const Eigen::Vector3d& p) {
   const std::optional<Violation> v = tooCloseAhead(path_, p);
   if (!v) return false;
@@ -265,9 +287,20 @@ bool GoalPlanner::repairAhead(const Eigen::Vector3d& p) {
     }
     repaired.insert(repaired.end(), path_.begin() + static_cast<long>(v->resume_index),
                     path_.end());
-    // Better only if the new stretch keeps its distance all the way to where it rejoins.
+    // Better if the new stretch keeps its distance all the way to where it rejoins; or, where
+    // the way on turns back whichever way it goes (a side passage left behind, so that the
+    // repair is a sharp turn too), if it keeps the plain distance and turns with more room than
+    // the old stretch had where it came too close (cave seed 13 grazed a wall past such a turn
+    // the old stretch took 0.65 m from it, where the repair's turned at 0.75 m).
+    const auto keptBeforeJoin = [&](const std::optional<Violation>& left) {
+      return !left || left->at_arc > join_arc;
+    };
     const std::optional<Violation> left = tooCloseAhead(repaired, p);
-    if ((!left || left->at_arc > join_arc) && polylineClear(repaired, p, &p)) {
+    bool better = keptBeforeJoin(left);
+    if (!better && keptBeforeJoin(tooCloseAhead(repaired, p, /*reversals=*/false))) {
+      better = clearanceAt(left->at) > clearanceAt(v->at) + kClearanceStep / 2;
+    }
+    if (better && polylineClear(repaired, p, &p)) {
       path_ = std::move(repaired);
       repair_declined_at_.reset();
       return true;
@@ -316,9 +349,16 @@ bool GoalPlanner::coast(const Eigen::Vector3d& p) {
 bool GoalPlanner::chooseGoal(const Eigen::Vector3d& p, bool goal_covered) {
   // A goal that was reached (or abandoned) without its region being covered would be chosen
   // again forever; give it up.
-  if (goal_der_ >= 0 && !path_.empty() && (path_.back() - p).norm() <= params_.goal_reached_distance &&
-      graph().frontierNodeOfDer(goal_der_)) {
-    access_->giveUp(goal_der_);
+  if (goal_der_ >= 0 && !path_.empty() && (path_.back() - p).norm() <= params_.goal_reached_distance) {
+    if (const std::optional<int> node = graph().frontierNodeOfDer(goal_der_)) {
+      // Unless the region moved on since it was chosen: the frontier points seen on the way
+      // there merged into it (a tunnel's far end seen further on), and the viewpoint chosen for
+      // the old region says nothing of the new one, which is then chosen afresh.
+      const GraphNode* region = graph().node(*node);
+      const bool moved =
+          (region->position - goal_region_at_).norm() > params_.region_moved_distance;
+      if (!moved) access_->giveUp(goal_der_);
+    }
   }
   const bool had_goal = goal_node_ >= 0 && !path_.empty();
   const Eigen::Vector3d old_goal = had_goal ? path_.back() : p;
@@ -355,8 +395,7 @@ bool GoalPlanner::continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d
   }
   if (best < 0) return false;
   if (!flyable(search(p, viewpointOf(best)), p)) return false;
-  goal_node_ = best;
-  goal_der_ = graph().node(best)->der_id;
+  setGoal(best);
   takeSearched();
   mode_ = "local";
   return true;
@@ -384,8 +423,7 @@ bool GoalPlanner::pickUpOnTheWay(const Eigen::Vector3d& p) {
     detour_failed_.insert(id);
     return false;
   }
-  goal_node_ = id;
-  goal_der_ = graph().node(id)->der_id;
+  setGoal(id);
   takeSearched();
   mode_ = "local";
   return true;
@@ -398,10 +436,8 @@ bool GoalPlanner::planLocal(const Eigen::Vector3d& p) {
     const std::optional<FrontierChoice> choice =
         selectLocalFrontier(graph(), access_->currentNode(), p, heading_, params_.local);
     if (!choice) return false;
-    const GraphNode* node = graph().node(choice->node);
     if (flyable(search(p, viewpointOf(choice->node)), p)) {
-      goal_node_ = choice->node;
-      goal_der_ = node->der_id;
+      setGoal(choice->node);
       takeSearched();
       mode_ = "local";
       return true;
@@ -471,8 +507,7 @@ bool GoalPlanner::routeTo(const Eigen::Vector3d& p, int frontier_node) {
       if (removed_edge) continue;
       return false;
     }
-    goal_node_ = frontier_node;
-    goal_der_ = graph().node(frontier_node)->der_id;
+    setGoal(frontier_node);
     path_ = std::move(waypoints);
     mode_ = route.shortcuts > 0 ? "global-uncertain" : "global";
     return true;

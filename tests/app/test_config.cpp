@@ -39,6 +39,7 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(file.explorer.graph.max_target_pull, def.explorer.graph.max_target_pull);
   EXPECT_EQ(file.explorer.graph.room_first_volume, def.explorer.graph.room_first_volume);
   EXPECT_EQ(file.explorer.goal_continuation_radius, def.explorer.goal_continuation_radius);
+  EXPECT_EQ(file.explorer.region_moved_distance, def.explorer.region_moved_distance);
   EXPECT_EQ(file.explorer.max_goal_failures, def.explorer.max_goal_failures);
   EXPECT_EQ(file.explorer.path_repair_range, def.explorer.path_repair_range);
   EXPECT_EQ(file.explorer.path_repair_radius, def.explorer.path_repair_radius);

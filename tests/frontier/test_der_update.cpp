@@ -197,5 +197,39 @@ TEST(DerPrune, DropsRegionLeftWithTooFewPoints) {
   EXPECT_TRUE(ders.regions().empty());
 }
 
+// A ray of a coverage polyhedron stops short of the occupied cell its hit lies in, so the wall
+// points a region is made of lie just outside the polyhedron. A new frontier point there is
+// held to be covered (FrontierParams::coverage_margin); a region's points must be too, or the
+// region outlives the coverage of its wall and the robot that came to see it gives it up.
+TEST(DerPrune, WallPointsWithinTheMarginOfTheNewPolyhedronAreCovered) {
+  const OccupancyMap map;
+  std::vector<Eigen::Vector3d> near_wall, far_wall;  // patches 0.2 m and 0.6 m beyond x = 5
+  for (double y = 1.0; y <= 3.0; y += 0.5) {
+    for (double z = 1.0; z <= 3.0; z += 0.5) {
+      near_wall.emplace_back(5.2, y, z);
+      far_wall.emplace_back(5.6, y + 10.0, z);
+    }
+  }
+  const ConvexPolyhedron coverage = box({0.0, 0.0, 0.0}, {5.0, 14.0, 4.0});
+  for (const double margin : {0.0, 0.3}) {
+    DerSet ders(noMerging());
+    ders.update(concat({near_wall, far_wall}), map, PolyhedronSet{});
+    ASSERT_EQ(ders.regions().size(), 2u);
+    const int near_id = regionAt(ders, {5.2, 2.0, 2.0});
+    const int far_id = regionAt(ders, {5.6, 12.0, 2.0});
+    const auto pruned = ders.pruneCovered(coverage, margin);
+    EXPECT_TRUE(pruned.changed.empty()) << "margin " << margin;
+    if (margin == 0.0) {
+      EXPECT_TRUE(pruned.removed.empty());
+      EXPECT_NE(ders.find(near_id), nullptr);
+    } else {
+      EXPECT_EQ(pruned.removed, (std::vector<int>{near_id}));
+      EXPECT_EQ(ders.find(near_id), nullptr);
+    }
+    ASSERT_NE(ders.find(far_id), nullptr) << "margin " << margin;
+    EXPECT_EQ(ders.find(far_id)->points.size(), far_wall.size());
+  }
+}
+
 }  // namespace
 }  // namespace topex::test

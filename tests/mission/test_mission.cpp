@@ -1,6 +1,7 @@
 #include "topex/config/config.hpp"
 #include "topex/mission/lockstep_mission.hpp"
 #include "topex/planning/explorer.hpp"
+#include "topex/sim/cave_generator.hpp"
 #include "topex/sim/tunnel_generator.hpp"
 #include "topex/sim/voxel_world.hpp"
 
@@ -174,6 +175,25 @@ TEST(Mission, TopologicalPlannerTakesTheTunnelRoundTheBend) {
                             << r.sim_time_s << " s";
   EXPECT_GT(r.coverage, 0.4);
   EXPECT_EQ(r.collisions, 0);
+}
+
+// The procedural cave of seed 13: at 386 s the global route turned back 125° into a side
+// passage 0.65 m from a wall, then ran 0.45 m from it, and the robot grazed it (0.35 m). The
+// stretch ahead was seen too close, but every repair also turned back there with less than the
+// reversal clearance, so each was declined; the repair that turns with more room is now taken.
+TEST(Mission, TopologicalPlannerTurnsBackIntoTheCavesSidePassageWithRoom) {
+  const TopexConfig config = defaultConfig();
+  CaveParams params;
+  params.seed = 13;
+  const GeneratedWorld cave = generateCave(params);
+  MissionParams mission_params = config.mission;
+  mission_params.time_limit = 400.0;
+  LockstepMission mission(cave.world, cave.start, cave.start_yaw, config.lidar, config.vehicle,
+                          config.truth, mission_params);
+  Explorer explorer(config.explorer);
+  const MissionResult r = mission.run(explorer);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GT(r.coverage, 0.8);
 }
 
 TEST(Mission, SameInputsGiveTheSameRun) {

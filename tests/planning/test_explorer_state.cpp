@@ -101,6 +101,7 @@ TEST(ExplorerState, RoundTripKeepsEveryPart) {
   // Detours found out of reach are rare in 40 s of the T world: two stand in for them.
   s.planner.detour_failed.insert({3, 17});
   s.planner.repair_declined_at = V(4.5, -2.0, 1.25);
+  s.planner.goal_region_at = V(7.0, 1.5, -0.5);
   const StateFile f = read(bytesOf(s));
   const ExplorerState& r = f.state;
   EXPECT_EQ(f.meta.saved_unix_ms, 1234567);
@@ -183,6 +184,7 @@ TEST(ExplorerState, RoundTripKeepsEveryPart) {
   EXPECT_EQ(q.failures, p.failures);
   EXPECT_EQ(q.detour_failed, p.detour_failed);
   EXPECT_EQ(q.repair_declined_at, p.repair_declined_at);
+  EXPECT_EQ(q.goal_region_at, p.goal_region_at);
 }
 
 TEST(ExplorerState, ARestoredExplorerPlansAsTheOriginalGoesOn) {

@@ -22,9 +22,10 @@ class TestAccess : public GraphAccess {
   int currentNode() const override { return current; }
   void removeNode(int node) override { g_.removeNode(node); }
   void removeEdge(int a, int b) override { g_.removeEdge(a, b); }
-  void giveUp(int) override {}
+  void giveUp(int der) override { given_up.push_back(der); }
   bool linkAllRegions() override { return false; }
   int current = -1;
+  std::vector<int> given_up;
 
  private:
   TopologicalGraph& g_;
@@ -93,6 +94,41 @@ TEST(GoalPlanner, ARegionBesideTheGlobalRouteIsExploredOnTheWay) {
     } else {
       EXPECT_EQ(planner.mode(), "global");  // the paper's Eq. (2) alone flies past it
       EXPECT_LT((planner.path().back() - V(38, 0, 0)).norm(), 1.0);
+    }
+  }
+}
+
+// A region reached and not covered is given up: else it would be chosen again forever. But a
+// region that grew on while the robot flew to it (the far end of a tunnel, seen further as it
+// came nearer) is not the one its viewpoint was chosen for: it is chosen afresh. Giving such a
+// region up ended a cave run at 28 % (cave seed 1, the region's centroid 10 m beyond the
+// viewpoint by the time the robot got there).
+TEST(GoalPlanner, ARegionThatMovedOnWhileTheRobotFlewToItIsNotGivenUp) {
+  for (const bool moved : {false, true}) {
+    SCOPED_TRACE(moved);
+    Corridor c;
+    c.g.removeNode(c.far);
+    const int region = c.g.addFrontierNode(4, V(33, 0, 0), 10.0);
+    c.link(c.c3, region);
+    GoalPlanner planner{ExplorerParams{}};
+    TestAccess access(c.g);
+    access.current = c.c3;
+    planner.plan(V(30, 0, 0), c.map, access);
+    ASSERT_TRUE(planner.hasGoal());
+    ASSERT_LT((planner.path().back() - V(33, 0, 0)).norm(), 1.0);
+
+    if (moved) {  // the region as the graph has it after the points seen on the way merged
+      c.g.mutableNode(region)->position = V(37, 0, 0);
+      c.g.removeEdge(c.c3, region);
+      c.link(c.c3, region);
+    }
+    planner.plan(V(32.6, 0, 0), c.map, access);  // arrived, the region still there
+    if (moved) {
+      EXPECT_TRUE(access.given_up.empty());
+      ASSERT_TRUE(planner.hasGoal());
+      EXPECT_LT((planner.path().back() - V(37, 0, 0)).norm(), 1.0);
+    } else {
+      EXPECT_EQ(access.given_up, (std::vector<int>{4}));
     }
   }
 }

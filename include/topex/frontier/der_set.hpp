@@ -103,16 +103,19 @@ class DerSet {
   void update(std::span<const Eigen::Vector3d> frontier_points, const OccupancyMap& map,
               const PolyhedronSet& coverage, DerScratch& scratch, std::vector<int>& touched);
 
-  // Removes points that `coverage` now contains; drops regions whose centroid it contains or
-  // that keep too few points, and re-hulls the rest. Returns {removed ids, changed ids}.
+  // Removes points that `coverage` now contains, or lie within `point_margin` outside it (the
+  // margin a new frontier point is held to, FrontierParams::coverage_margin); drops regions
+  // whose centroid it contains or that keep too few points, and re-hulls the rest. Returns
+  // {removed ids, changed ids}.
   struct Pruned {
     std::vector<int> removed;
     std::vector<int> changed;
   };
-  Pruned pruneCovered(const ConvexPolyhedron& coverage);
+  Pruned pruneCovered(const ConvexPolyhedron& coverage, double point_margin = 0.0);
   // The same, the hulls computed on `scratch` and the ids written into `out` (its previous
   // contents replaced): once both have grown, a pruning allocates nothing.
-  void pruneCovered(const ConvexPolyhedron& coverage, HullScratch& scratch, Pruned& out);
+  void pruneCovered(const ConvexPolyhedron& coverage, double point_margin, HullScratch& scratch,
+                    Pruned& out);
 
   // HasMutualVisibility: every vertex of each polyhedron sees the other's centroid without an
   // occupied cell or a coverage polyhedron in between.

@@ -29,12 +29,15 @@ struct ExplorerParams {
   double coverage_spacing = 2.0;     // m, a new coverage polyhedron once the robot moved this far
   double goal_reached_distance = 1.5;  // m, a goal this close counts as reached
   double goal_continuation_radius = 6.0;  // m, a covered goal's successor within this is followed
+  // m, a goal reached with its region not covered gives the region up, unless the region's
+  // centroid moved this far since it was chosen (it grew on as the robot flew): then it is
+  // chosen afresh, with a viewpoint for what it is now
+  double region_moved_distance = 2.0;
   // A goal whose region the coverage took before the robot got there, with no successor yet:
   // the robot flies on to where the goal was (mode "coast") and chooses again there, or as soon
   // as a region appears near it, instead of turning round at once (false: choose at once, as
-  // Eq. (1) alone would). Off: with it on, the daemon's replay no longer reproduces a flight's
-  // setpoints (test_daemon_hil), cause not yet found (bench/RESULTS.md).
-  bool coast_to_covered_goal = false;
+  // Eq. (1) alone would).
+  bool coast_to_covered_goal = true;
   // m, on the way to a global goal a region whose viewpoint is this close (and nearer than the
   // goal) is explored first; 0 turns it off (the paper's Eq. (2) alone)
   double detour_radius = 12.0;

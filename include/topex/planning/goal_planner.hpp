@@ -29,6 +29,7 @@ class GoalPlanner {
     bool have_anchor = false;
     int goal_node = -1;
     int goal_der = -1;
+    Eigen::Vector3d goal_region_at = Eigen::Vector3d::Zero();  // its centroid when chosen
     std::string mode;
     std::vector<Eigen::Vector3d> path;
     std::map<int, int> failures;
@@ -56,6 +57,7 @@ class GoalPlanner {
 
  private:
   bool goalStillValid(const Eigen::Vector3d& p) const;
+  void setGoal(int frontier_node);
   bool coasting() const { return mode_ == "coast"; }
   bool goalCovered() const;  // the goal's frontier node is gone or now another region's
   // One period of coasting (ExplorerParams::coast_to_covered_goal); false when it is over.
@@ -71,8 +73,12 @@ class GoalPlanner {
     Eigen::Vector3d resume;   // the first sample after it with the planning clearance
     size_t resume_index = 0;  // path[resume_index…] follow resume
   };
+  // m, the largest sphere round q clear of walls, from path_check_radius to
+  // path_reversal_clearance (0 when even the first is not)
+  double clearanceAt(const Eigen::Vector3d& q) const;
+  // With `reversals` false every sample is held to path_repair_radius alone.
   std::optional<Violation> tooCloseAhead(std::span<const Eigen::Vector3d> path,
-                                         const Eigen::Vector3d& p) const;
+                                         const Eigen::Vector3d& p, bool reversals = true) const;
   Eigen::Vector3d viewpointOf(int frontier_node) const;
   bool flyable(const Path& path, const Eigen::Vector3d& p) const;
   // Cylinder A* from p to `goal` on the planner's own scratch, into `searched_`: once they have
@@ -114,6 +120,7 @@ class GoalPlanner {
 
   int goal_node_ = -1;  // frontier node being flown to, -1 = none
   int goal_der_ = -1;
+  Eigen::Vector3d goal_region_at_ = Eigen::Vector3d::Zero();  // its centroid when chosen
   std::string mode_;
   std::vector<Eigen::Vector3d> path_;
   std::map<int, int> failures_;  // DER → times no path to it was found
