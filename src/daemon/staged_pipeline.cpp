@@ -387,6 +387,7 @@ void StagedPipeline::restore(const ExplorerState& state) {
   coverage_replica_ = *state.coverage;
   graph_.restore(state.graph);
   planner_.restore(state.planner);
+  planner_.startAt(state.pose.position);
   last_pose_ = state.pose;
   started_ = true;  // the mission's start was marked free when it began (see Explorer::restore)
 }

@@ -29,6 +29,7 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
   graph_.trackPose(p);
 
   PlanOutput out;
+  if (restored_) planner_.startAt(p);
   const std::vector<Eigen::Vector3d> previous_path = planner_.path();
   if (planningDue(time, last_plan_time_, params_.planning_period)) {
     last_plan_time_ = time;

@@ -100,6 +100,15 @@ void GoalPlanner::trimPassed(const Eigen::Vector3d& p) {
   path_.erase(path_.begin(), path_.begin() + static_cast<long>(best));
 }
 
+void GoalPlanner::startAt(const Eigen::Vector3d& p) {
+  trimPassed(p);
+  if (path_.size() < 2) return;
+  const Eigen::Vector3d ab = path_[1] - path_[0];
+  const double t =
+      std::clamp((p - path_[0]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  path_[0] += t * ab;
+}
+
 void GoalPlanner::observe(const Eigen::Vector3d& p) {
   // ψ is the direction travelled over the last couple of metres, so hovering noise does not
   // flip it.

@@ -150,6 +150,23 @@ TEST(GoalPlanner, NoDetourToARegionFartherThanTheGoal) {
   EXPECT_LT((planner.path().back() - V(38, 0, 0)).norm(), 1.0);
 }
 
+TEST(GoalPlanner, ARestoredPathStartsWhereTheRobotIsOnIt) {
+  // The checkpoint kept the path from its last re-plan, 4 m behind the robot: a vehicle handed
+  // that path after the restart flew back to its first waypoint before going on.
+  GoalPlanner::State state;
+  state.goal_node = 3;
+  state.goal_der = 2;
+  state.mode = "local";
+  state.path = {V(0, 0, 0), V(10, 0, 0), V(10, 5, 0)};
+  GoalPlanner planner{ExplorerParams{}};
+  planner.restore(state);
+  planner.startAt(V(4, 0.3, 0));
+  EXPECT_EQ(planner.path(), (std::vector<V>{V(4, 0, 0), V(10, 0, 0), V(10, 5, 0)}));
+  planner.restore(state);
+  planner.startAt(V(10.2, 2, 0));  // past the corner: the first leg goes
+  EXPECT_EQ(planner.path(), (std::vector<V>{V(10, 2, 0), V(10, 5, 0)}));
+}
+
 TEST(GoalPlanner, AHoverNextToUnknownSpaceKeepsItsPath) {
   // The robot hovers 0.4 m below its path's first point, at the edge of the space
   // it has seen: a hop that steep next to unknown space would be a climb into the unseen, but

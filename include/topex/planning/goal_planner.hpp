@@ -50,6 +50,9 @@ class GoalPlanner {
   void plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphAccess& graph);
   // Drops the waypoints the robot has already passed.
   void trimPassed(const Eigen::Vector3d& p);
+  // After restore(): the path then starts where the robot is on it. A checkpoint's path starts at
+  // the waypoint the robot had passed, which a vehicle handed the path would fly back to.
+  void startAt(const Eigen::Vector3d& p);
 
   bool hasGoal() const { return goal_node_ >= 0 || coasting(); }
   const std::vector<Eigen::Vector3d>& path() const { return path_; }
