@@ -29,7 +29,6 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
   graph_.trackPose(p);
 
   PlanOutput out;
-  if (restored_) planner_.startAt(p);
   const std::vector<Eigen::Vector3d> previous_path = planner_.path();
   if (planningDue(time, last_plan_time_, params_.planning_period)) {
     last_plan_time_ = time;
@@ -47,11 +46,15 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
   // Any re-plan counts, even one to the same goal with as many waypoints: the vehicle must drop
   // a path the planner found blocked. Trimming passed waypoints alone is no change.
   // After a restore the path is the old planner's, but no reader has had it yet.
+  const bool restored_now = restored_;
   out.path_changed = restored_ || planner_.path() != previous_path;
   restored_ = false;
   planner_.trimPassed(p);
   out.status = status_;
   out.path = planner_.path();
+  // The planner keeps the path as the original run would have (its checkpoint's test holds it
+  // to that); the vehicle is handed it from where it is.
+  if (restored_now) startPathAt(out.path, p);
   if (!out.path.empty()) out.goal = out.path.back();
   out.mode = planner_.mode();
   return out;

@@ -82,32 +82,43 @@ void GoalPlanner::clearGoal() {
   mode_.clear();
 }
 
-void GoalPlanner::trimPassed(const Eigen::Vector3d& p) {
-  // The path then starts at the waypoint segment closest to p.
-  if (path_.size() < 2) return;
+namespace {
+
+// The segment of `path` (at least two waypoints) nearest to p.
+size_t nearestSegment(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) {
   size_t best = 0;
   double best_d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i + 1 < path_.size(); ++i) {
-    const Eigen::Vector3d ab = path_[i + 1] - path_[i];
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::Vector3d ab = path[i + 1] - path[i];
     const double t =
-        std::clamp((p - path_[i]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    const double d = (path_[i] + t * ab - p).norm();
+        std::clamp((p - path[i]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+    const double d = (path[i] + t * ab - p).norm();
     if (d < best_d) {
       best_d = d;
       best = i;
     }
   }
-  path_.erase(path_.begin(), path_.begin() + static_cast<long>(best));
+  return best;
 }
 
-void GoalPlanner::startAt(const Eigen::Vector3d& p) {
-  trimPassed(p);
-  if (path_.size() < 2) return;
-  const Eigen::Vector3d ab = path_[1] - path_[0];
+}  // namespace
+
+void startPathAt(std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) {
+  if (path.size() < 2) return;
+  path.erase(path.begin(), path.begin() + static_cast<long>(nearestSegment(path, p)));
+  const Eigen::Vector3d ab = path[1] - path[0];
   const double t =
-      std::clamp((p - path_[0]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-  path_[0] += t * ab;
+      std::clamp((p - path[0]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  path[0] += t * ab;
 }
+
+void GoalPlanner::trimPassed(const Eigen::Vector3d& p) {
+  // The path then starts at the waypoint segment closest to p.
+  if (path_.size() < 2) return;
+  path_.erase(path_.begin(), path_.begin() + static_cast<long>(nearestSegment(path_, p)));
+}
+
+void GoalPlanner::startAt(const Eigen::Vector3d& p) { startPathAt(path_, p); }
 
 void GoalPlanner::observe(const Eigen::Vector3d& p) {
   // ψ is the direction travelled over the last couple of metres, so hovering noise does not

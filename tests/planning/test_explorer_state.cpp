@@ -206,13 +206,20 @@ TEST(ExplorerState, ARestoredExplorerPlansAsTheOriginalGoesOn) {
     const PlanOutput b = resumed.step(scan, pose, t);
     ASSERT_EQ(a.status, b.status) << "step " << k;
     ASSERT_EQ(a.mode, b.mode) << "step " << k;
-    // The first output after a restore announces its path: nobody has had it yet.
+    // The first output after a restore announces its path, nobody has had it yet, from where
+    // the robot is on it: the vehicle is not sent back to the waypoint it had passed.
     if (k == 0) {
       EXPECT_TRUE(b.path_changed);
+      std::vector<V> joined = a.path;
+      startPathAt(joined, pose.position);
+      expectSamePath(joined, b.path, "step 0");
+      if (a.path.size() >= 2) {
+        EXPECT_NE(a.path.front(), b.path.front());
+      }
     } else {
       ASSERT_EQ(a.path_changed, b.path_changed) << "step " << k;
+      expectSamePath(a.path, b.path, "step " + std::to_string(k));
     }
-    expectSamePath(a.path, b.path, "step " + std::to_string(k));
     if (::testing::Test::HasFailure()) return;
     // Fly the plan, 0.075 m a scan (the paper's 0.75 m/s at 10 Hz).
     if (a.path.size() >= 2) {

@@ -19,6 +19,11 @@
 
 namespace topex {
 
+// `path` from where the robot at p is on it: the waypoints it passed dropped, the first moved to
+// its place on the first leg. A checkpoint's path starts at the waypoint the robot had passed
+// before the checkpoint, which a vehicle handed the path after a restart would fly back to.
+void startPathAt(std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p);
+
 class GoalPlanner {
  public:
   // Everything plan() carries from one period to the next, for a checkpoint: the exploration
@@ -50,8 +55,7 @@ class GoalPlanner {
   void plan(const Eigen::Vector3d& p, const OccupancyMap& map, GraphAccess& graph);
   // Drops the waypoints the robot has already passed.
   void trimPassed(const Eigen::Vector3d& p);
-  // After restore(): the path then starts where the robot is on it. A checkpoint's path starts at
-  // the waypoint the robot had passed, which a vehicle handed the path would fly back to.
+  // startPathAt on the planner's own path.
   void startAt(const Eigen::Vector3d& p);
 
   bool hasGoal() const { return goal_node_ >= 0 || coasting(); }
