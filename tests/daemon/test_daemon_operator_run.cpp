@@ -152,8 +152,13 @@ TEST(DaemonOperator, PauseResumeHomeFromTheControlSocketAndAGroundStationsComman
   ASSERT_EQ(there["status"]["state"], "home") << there.dump(2) << readFile(tempPath("topexd.log"));
   const Eigen::Vector3d arrived = positionOf(there);
   EXPECT_LT((arrived - home).norm(), 1.5) << "home, but " << (arrived - home).norm() << " m away";
+  // Holding: once it has settled onto the start (the last 0.2 m of the approach takes a
+  // second or two, as the speed falls with the distance left), it stays there.
   std::this_thread::sleep_for(2s);
-  EXPECT_LT((positionOf(ctl(socket, "status").second) - arrived).norm(), 0.2)
+  const Eigen::Vector3d settled = positionOf(ctl(socket, "status").second);
+  EXPECT_LT((settled - arrived).norm(), 1.0) << "did not stop at home";
+  std::this_thread::sleep_for(2s);
+  EXPECT_LT((positionOf(ctl(socket, "status").second) - settled).norm(), 0.1)
       << "did not hold at home";
 
   r = ctl(socket, "stop");
