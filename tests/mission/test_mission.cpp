@@ -156,21 +156,26 @@ TEST(Mission, TopologicalPlannerExploresTheT) {
   EXPECT_EQ(explorer.graph()->numNodes(NodeKind::Frontier), 0);
 }
 
+// The topological planner with the built-in defaults on a procedural world, as `topex sim`
+// flies it, for `time_limit` simulated seconds.
+MissionResult flyTopo(const GeneratedWorld& world, double time_limit) {
+  const TopexConfig config = defaultConfig();
+  MissionParams mission_params = config.mission;
+  mission_params.time_limit = time_limit;
+  LockstepMission mission(world.world, world.start, world.start_yaw, config.lidar, config.vehicle,
+                          config.truth, mission_params);
+  Explorer explorer(config.explorer);
+  return mission.run(explorer);
+}
+
 // The procedural tunnel of seed 3, as `topex sim --world tunnel --seed 3` flies it: the
 // region where the first tunnel turns into the upper network lies round a bend that a link
 // search bounded at 8000 expansions never got round; the region was given up, and with no
 // frontier node left the planner called the exploration complete at 21.5 % after 175 s.
 TEST(Mission, TopologicalPlannerTakesTheTunnelRoundTheBend) {
-  const TopexConfig config = defaultConfig();
   TunnelParams params;
   params.seed = 3;
-  const GeneratedWorld tunnels = generateTunnels(params);
-  MissionParams mission_params = config.mission;
-  mission_params.time_limit = 240.0;
-  LockstepMission mission(tunnels.world, tunnels.start, tunnels.start_yaw, config.lidar,
-                          config.vehicle, config.truth, mission_params);
-  Explorer explorer(config.explorer);
-  const MissionResult r = mission.run(explorer);
+  const MissionResult r = flyTopo(generateTunnels(params), 240.0);
   EXPECT_FALSE(r.completed) << "called complete at " << r.coverage * 100 << " % after "
                             << r.sim_time_s << " s";
   EXPECT_GT(r.coverage, 0.4);
@@ -182,16 +187,9 @@ TEST(Mission, TopologicalPlannerTakesTheTunnelRoundTheBend) {
 // stretch ahead was seen too close, but every repair also turned back there with less than the
 // reversal clearance, so each was declined; the repair that turns with more room is now taken.
 TEST(Mission, TopologicalPlannerTurnsBackIntoTheCavesSidePassageWithRoom) {
-  const TopexConfig config = defaultConfig();
   CaveParams params;
   params.seed = 13;
-  const GeneratedWorld cave = generateCave(params);
-  MissionParams mission_params = config.mission;
-  mission_params.time_limit = 400.0;
-  LockstepMission mission(cave.world, cave.start, cave.start_yaw, config.lidar, config.vehicle,
-                          config.truth, mission_params);
-  Explorer explorer(config.explorer);
-  const MissionResult r = mission.run(explorer);
+  const MissionResult r = flyTopo(generateCave(params), 400.0);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_GT(r.coverage, 0.8);
 }
