@@ -16,6 +16,27 @@ constexpr double kSkipNearRobot = 0.8;  // m
 // not one more sharp turn beside the same wall.
 constexpr double kRejoinBeyond = 1.0;  // m
 constexpr double kClearanceStep = 0.05;  // m, the resolution clearanceAt measures in
+
+// The point of segment a–b nearest to p.
+Eigen::Vector3d nearestOnSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                 const Eigen::Vector3d& p) {
+  const Eigen::Vector3d ab = b - a;
+  return a + std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0) * ab;
+}
+
+// The segment of `path` (at least two waypoints) nearest to p.
+size_t nearestSegment(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) {
+  size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const double d = (nearestOnSegment(path[i], path[i + 1], p) - p).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  return best;
+}
 }  // namespace
 
 GoalPlanner::GoalPlanner(const ExplorerParams& params) : params_(params) {}
@@ -82,34 +103,10 @@ void GoalPlanner::clearGoal() {
   mode_.clear();
 }
 
-namespace {
-
-// The segment of `path` (at least two waypoints) nearest to p.
-size_t nearestSegment(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) {
-  size_t best = 0;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i + 1 < path.size(); ++i) {
-    const Eigen::Vector3d ab = path[i + 1] - path[i];
-    const double t =
-        std::clamp((p - path[i]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    const double d = (path[i] + t * ab - p).norm();
-    if (d < best_d) {
-      best_d = d;
-      best = i;
-    }
-  }
-  return best;
-}
-
-}  // namespace
-
 void startPathAt(std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p) {
   if (path.size() < 2) return;
   path.erase(path.begin(), path.begin() + static_cast<long>(nearestSegment(path, p)));
-  const Eigen::Vector3d ab = path[1] - path[0];
-  const double t =
-      std::clamp((p - path[0]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-  path[0] += t * ab;
+  path[0] = nearestOnSegment(path[0], path[1], p);
 }
 
 void GoalPlanner::trimPassed(const Eigen::Vector3d& p) {
@@ -236,10 +233,7 @@ std::optional<GoalPlanner::Violation> GoalPlanner::tooCloseAhead(
   Eigen::Vector3d a = p;
   size_t first = 0;
   if (path.size() >= 2) {
-    const Eigen::Vector3d ab = path[1] - path[0];
-    const double t =
-        std::clamp((p - path[0]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    a = path[0] + t * ab;
+    a = nearestOnSegment(path[0], path[1], p);
     first = 1;
   }
   for (size_t i = first; i < path.size(); ++i) {
