@@ -474,6 +474,15 @@ bool GbPlanner::planGlobal(const Eigen::Vector3d& p) {
   return false;
 }
 
+bool GbPlanner::stalled(double time) {
+  if (time - progress_time_ < params_.stall_window) return false;
+  const double volume = map_.freeVolume();
+  const bool stall = volume - progress_volume_ < params_.stall_volume;
+  progress_time_ = time;
+  progress_volume_ = volume;
+  return stall;
+}
+
 PlanOutput GbPlanner::step(const Scan& scan, const Pose& pose, double time) {
   const Eigen::Vector3d& p = pose.position;
   assert(p.allFinite());
@@ -504,14 +513,19 @@ PlanOutput GbPlanner::step(const Scan& scan, const Pose& pose, double time) {
       global_target_ = -1;
       mode_.clear();
       plan = true;
+      progress_time_ = time;
+      progress_volume_ = map_.freeVolume();
     } else if (blocked) {
-      // The route to the frontier was blocked by what has been seen since: routed again, and
-      // after max_global_failures blocked routes the frontier is given up as unreachable.
+      // The route to the frontier was blocked by what has been seen since. Planning starts over
+      // with the local planner: a route is blocked where the map grew, and what grew may be gain
+      // right here. After max_global_failures blocked routes the frontier is given up as
+      // unreachable.
       if (++global_blocked_[static_cast<size_t>(global_target_)] >= params_.max_global_failures) {
         global_gain_[static_cast<size_t>(global_target_)] = 0.0;
       }
+      global_target_ = -1;
+      mode_.clear();
       plan = true;
-      if (planGlobal(p)) plan = false;
     }
   } else {
     // After a failed plan the robot holds; it retries at the planning rate, not every scan.
@@ -522,7 +536,10 @@ PlanOutput GbPlanner::step(const Scan& scan, const Pose& pose, double time) {
   if (plan) {
     last_plan_time_ = time;
     last_plan_failed_ = false;
-    if (planLocal(p)) {
+    if (stalled(time) && planGlobal(p)) {
+      status_ = PlannerStatus::Exploring;
+      global_failures_ = 0;
+    } else if (planLocal(p)) {
       status_ = PlannerStatus::Exploring;
     } else if (planGlobal(p)) {
       status_ = PlannerStatus::Exploring;

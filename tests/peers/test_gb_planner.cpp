@@ -73,6 +73,33 @@ TEST(GbPlanner, GainFacingUnknownSpaceExceedsGainInKnownSpace) {
   EXPECT_GT(facing_unknown, 100.0 * std::max(in_known, 1.0));
 }
 
+TEST(GbPlanner, ARayThroughAnUnseenPatchOfASeenWallHasNoGain) {
+  // A closed room scanned from its centre, except for a 1.2 m square patch of the +x wall that no
+  // beam hit (as between the LiDAR's rings on a wall seen from afar). Behind the patch is rock:
+  // rays of the gain model entering it would count up to 10 m of unknown "volume" beyond.
+  const Eigen::Vector3d c = Eigen::Vector3d::Zero(), half(3.0, 3.0, 1.5);
+  Scan scan = boxScan(c, c - half, c + half);
+  std::erase_if(scan.points, [&](const Eigen::Vector3d& q) {
+    return q.x() > half.x() - 1e-6 && std::abs(q.y()) < 0.6 && std::abs(q.z()) < 0.6;
+  });
+  OccupancyMap map;
+  map.insertScan(scan.points, scan.origin);
+  // The beams that missed the patch carved nothing; other poses saw the air in front of it.
+  for (double x = 0.1; x < 2.95; x += 0.2) {
+    for (double y = -0.9; y < 0.95; y += 0.2) {
+      for (double z = -0.9; z < 0.95; z += 0.2) map.markFree({x, y, z}, 0.1);
+    }
+  }
+  const Eigen::Vector3d beside(1.5, 0.0, 0.0);
+  ASSERT_TRUE(map.isUnknown({3.1, 0.0, 0.0}));
+  VolumetricGainParams narrow;
+  narrow.wall_gap_radius = 0.3;  // catches only gaps under 0.6 m
+  // With the old radius the patch is worth tens of m³, and a vertex beside it looks like a
+  // frontier for ever; the default radius stops its rays at the wall.
+  EXPECT_GT(volumetricGain(map, beside, narrow), 20.0);
+  EXPECT_LT(volumetricGain(map, beside, VolumetricGainParams{}), 3.0);  // frontier_gain_min
+}
+
 // Root at the origin; a near branch (gain 10 at 4 m) and a far one (gain 30 at 20 m).
 struct TwoBranches {
   RoadGraph graph;

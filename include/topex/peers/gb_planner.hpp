@@ -38,8 +38,11 @@ struct VolumetricGainParams {
   int elevation_rays = 5;           // rays across the vertical field of view
   double step = 0.2;                // m between samples along a ray (one map cell: walls are one
                                     // cell thick and must not be stepped over)
-  double wall_gap_radius = 0.3;     // m, a ray entering unknown space this close to an occupied
-                                    // cell is stopped (a gap between hits on a seen wall)
+  double wall_gap_radius = 0.8;     // m, a ray entering unknown space this close to an occupied
+                                    // cell is stopped (a gap between hits on a seen wall: the
+                                    // LiDAR's rings, 2° apart, leave unhit stripes up to about a
+                                    // metre wide on walls seen from afar, which GBPlanner's TSDF
+                                    // map closes; the rock behind them is no gain)
 };
 
 struct GbPlannerParams {
@@ -61,8 +64,9 @@ struct GbPlannerParams {
   double robot_radius = 0.6;        // m, vertex and edge clearance from occupied space
   VolumetricGainParams gain;
   // A frontier vertex has this share of its rays reaching unknown space (GBPlanner
-  // frontier_percentage_threshold: 0.1 for a VLP-16, 0.03 in the cave config) and this much gain.
-  double frontier_ray_fraction = 0.1;
+  // frontier_percentage_threshold: 0.1 for a VLP-16, 0.03 in the cave config; the cave value, as
+  // an unseen 3.5 m tunnel ahead takes only 0.06 of the rays) and this much gain.
+  double frontier_ray_fraction = 0.03;
   double frontier_gain_min = 3.0;   // m³
   double path_length_penalty = 0.02;    // λ, 1/m: gain·exp(−λ·distance) (GBPlanner m100 config)
   double path_direction_penalty = 0.3;  // 1/rad: branch gain · exp(−λ_dir·angle to heading)
@@ -80,6 +84,13 @@ struct GbPlannerParams {
   // before they are forgotten and the exploration is complete.
   int max_global_failures = 3;
   double failure_period = 5.0;      // s
+  // Local planning that explores nothing is a dead end too (ours): when the map's known free
+  // volume grew by less than stall_volume over stall_window of local flight, the robot is
+  // re-positioned as at a dead end. A vertex beside an unseen patch of wall keeps the gain of the
+  // rock behind it, the truncated branches never reach the pose that would see the patch, and
+  // the robot would shuttle between two such vertices with the rest of the network unexplored.
+  double stall_window = 30.0;       // s
+  double stall_volume = 20.0;       // m³, about a tenth of a tunnel's exploration rate
 };
 
 struct VertexGain {
@@ -161,6 +172,9 @@ class GbPlanner final : public ExplorationPlanner {
   bool planGlobal(const Eigen::Vector3d& p);
   int joinGlobal(const Eigen::Vector3d& p, std::vector<Eigen::Vector3d>& lead);
   void setPath(std::vector<Eigen::Vector3d> path, const std::string& mode);
+  // True when the last stall_window of local planning explored less than stall_volume; starts
+  // the next window.
+  bool stalled(double time);
 
   GbPlannerParams params_;
   OccupancyMap map_;
@@ -181,6 +195,8 @@ class GbPlanner final : public ExplorationPlanner {
   int repositionings_ = 0;
   int global_failures_ = 0;            // dead ends in a row with no route to a frontier
   double last_global_failure_ = -1e9;
+  double progress_time_ = 0.0;         // start of the current stall window, s
+  double progress_volume_ = 0.0;       // the map's known free volume then, m³
   PlannerStatus status_ = PlannerStatus::Starting;
   bool started_ = false;
 };
