@@ -463,8 +463,15 @@ bool GbPlanner::planGlobal(const Eigen::Vector3d& p) {
     bool removed = false;
     for (size_t k = 0; k + 1 < route.size(); ++k) {
       const std::vector<Eigen::Vector3d> edge = polylineOf(global_, {route[k], route[k + 1]});
-      std::vector<Eigen::Vector3d> rest(edge.begin() + 1, edge.end());
-      if (!peers::pathSafe(map_, rest, edge.front(), params_.path_check_radius, params_.path)) {
+      // Checked as the whole route was, from the robot: the route check waives the clearance
+      // only right round the robot, so an edge checked from its own first vertex can pass where
+      // the route failed, and the frontier would be dropped with the blocked edge kept.
+      bool safe = true;
+      for (size_t i = 0; safe && i + 1 < edge.size(); ++i) {
+        safe = peers::segmentSafe(map_, edge[i], edge[i + 1], p, params_.path_check_radius,
+                                  params_.path);
+      }
+      if (!safe) {
         global_.removeEdge(route[k], route[k + 1]);
         removed = true;
       }
