@@ -100,6 +100,64 @@ TEST(GbPlanner, ARayThroughAnUnseenPatchOfASeenWallHasNoGain) {
   EXPECT_LT(volumetricGain(map, beside, VolumetricGainParams{}), 3.0);  // frontier_gain_min
 }
 
+// The corridor x ∈ [-25, 5] of 3 × 3 m section, its x = -25 end open (nothing hit there), and a
+// 1.2 m patch of its +y wall at x = 0 that no beam hit, scanned from `p`.
+Scan scanCorridor(const Eigen::Vector3d& p) {
+  const Eigen::Vector3d lo(-25.0, -1.5, -1.5), hi(5.0, 1.5, 1.5);
+  Scan scan = boxScan(p, lo, hi);
+  std::erase_if(scan.points, [&](const Eigen::Vector3d& q) {
+    const bool open_end = q.x() < lo.x() + 1e-6;
+    const bool patch = q.y() > hi.y() - 1e-6 && std::abs(q.x()) < 0.6 && std::abs(q.z()) < 0.6;
+    return open_end || patch;
+  });
+  return scan;
+}
+
+GbPlannerParams phantomProne() {
+  GbPlannerParams params;
+  params.gain.wall_gap_radius = 0.3;  // the patch keeps its phantom gain
+  return params;
+}
+
+// Flies the corridor from x = -20 to the patch, then holds there; returns the planner's last
+// output.
+PlanOutput flyToThePatchAndHold(GbPlanner& planner, double hold_s) {
+  PlanOutput out;
+  double t = 0.0;
+  for (double x = -20.0; x <= 0.0 + 1e-9; x += 1.0, t += 0.5) {
+    const Eigen::Vector3d p(x, 0.0, 0.0);
+    out = planner.step(scanCorridor(p), {p, 0.0}, t);
+  }
+  const Eigen::Vector3d at(0.0, 0.0, 0.0);
+  const Scan scan = scanCorridor(at);
+  for (; t < 10.0 + hold_s; t += 0.5) out = planner.step(scan, {at, 0.0}, t);
+  return out;
+}
+
+TEST(GbPlanner, LocalPlanningThatExploresNothingIsADeadEnd) {
+  // Beside the patch some vertex always has gain, so the local planner never meets a dead end;
+  // the map stops growing, and the robot is sent back to the open end it passed (more than the
+  // local box's 15 m away, so only the global graph remembers it).
+  GbPlanner planner(phantomProne());
+  const PlanOutput out = flyToThePatchAndHold(planner, 60.0);
+  ASSERT_TRUE(out.goal.has_value());
+  EXPECT_EQ(out.mode, "global");
+  EXPECT_LT(out.goal->x(), -12.0);  // toward the open end, 12 m and more from the patch
+  EXPECT_EQ(planner.globalRepositionings(), 1);
+}
+
+TEST(GbPlanner, WithoutTheStallRuleThePatchHoldsTheRobot) {
+  // The same flight with the rule off: this is the shuttling the rule ends.
+  GbPlannerParams params = phantomProne();
+  params.stall_window = 1e9;
+  GbPlanner planner(params);
+  const PlanOutput out = flyToThePatchAndHold(planner, 60.0);
+  EXPECT_EQ(out.mode, "local");
+  EXPECT_EQ(planner.globalRepositionings(), 0);
+  ASSERT_TRUE(out.goal.has_value());
+  EXPECT_GT(out.goal->x(), -12.0);
+}
+
 // Root at the origin; a near branch (gain 10 at 4 m) and a far one (gain 30 at 20 m).
 struct TwoBranches {
   RoadGraph graph;
