@@ -19,6 +19,7 @@ coverage:
 frontier:
   downsample_leaf: 0.5     # m, voxel leaf of the down-sampled frontier points
   coverage_margin: 0.3     # m, a point this close to a coverage polyhedron counts as covered
+  region_margin: 0.15      # m, a region's point this close to a new coverage polyhedron counts as covered
 
 der:                       # Algorithm 1
   cluster_tolerance: 1.0   # m, Euclidean clustering distance

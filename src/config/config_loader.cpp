@@ -80,6 +80,7 @@ void readAll(Section root, TopexConfig& c) {
     Section s = root.sub("frontier");
     s.real("downsample_leaf", c.explorer.frontier.downsample_leaf, 0.01, 10.0);
     s.real("coverage_margin", c.explorer.frontier.coverage_margin, 0.0, 10.0);
+    s.real("region_margin", c.explorer.frontier.region_margin, 0.0, 10.0);
   }
   {
     Section s = root.sub("der");

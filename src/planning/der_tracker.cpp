@@ -28,7 +28,7 @@ void DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const Occupa
   out.changed.clear();
   if (polyhedron) {
     // Copied, not moved in: `out.changed` keeps its capacity for the periods after.
-    ders_.pruneCovered(*polyhedron, frontier_params_.coverage_margin, der_scratch_.hull_scratch,
+    ders_.pruneCovered(*polyhedron, frontier_params_.region_margin, der_scratch_.hull_scratch,
                        pruned_);
     out.changed.assign(pruned_.changed.begin(), pruned_.changed.end());
     out.coverage_index = coverage_.add(std::move(*polyhedron));

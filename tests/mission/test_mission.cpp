@@ -156,10 +156,10 @@ TEST(Mission, TopologicalPlannerExploresTheT) {
   EXPECT_EQ(explorer.graph()->numNodes(NodeKind::Frontier), 0);
 }
 
-// The topological planner with the built-in defaults on a procedural world, as `topex sim`
-// flies it, for `time_limit` simulated seconds.
-MissionResult flyTopo(const GeneratedWorld& world, double time_limit) {
-  const TopexConfig config = defaultConfig();
+// The topological planner with the built-in defaults (or `config`) on a procedural world, as
+// `topex sim` flies it, for `time_limit` simulated seconds.
+MissionResult flyTopo(const GeneratedWorld& world, double time_limit,
+                      const TopexConfig& config = defaultConfig()) {
   MissionParams mission_params = config.mission;
   mission_params.time_limit = time_limit;
   LockstepMission mission(world.world, world.start, world.start_yaw, config.lidar, config.vehicle,
@@ -186,10 +186,15 @@ TEST(Mission, TopologicalPlannerTakesTheTunnelRoundTheBend) {
 // passage 0.65 m from a wall, then ran 0.45 m from it, and the robot grazed it (0.35 m). The
 // stretch ahead was seen too close, but every repair also turned back there with less than the
 // reversal clearance, so each was declined; the repair that turns with more room is now taken.
+// The flight is the one of the 0.3 m region margin that led the robot there: with the tighter
+// default it explores the cave in another order (75 % by 400 s, 90 % at 541 s), and this
+// flight's checks would no longer say whether the turn was flown.
 TEST(Mission, TopologicalPlannerTurnsBackIntoTheCavesSidePassageWithRoom) {
   CaveParams params;
   params.seed = 13;
-  const MissionResult r = flyTopo(generateCave(params), 400.0);
+  TopexConfig config = defaultConfig();
+  config.explorer.frontier.region_margin = 0.3;
+  const MissionResult r = flyTopo(generateCave(params), 400.0, config);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_GT(r.coverage, 0.8);
 }

@@ -16,6 +16,11 @@ struct FrontierParams {
   double detection_range = 15.0;  // ζ_detect, m
   double downsample_leaf = 0.5;   // m, voxel-grid leaf for the frontier points
   double coverage_margin = 0.3;   // m, a point this close inside-or-outside a coverage polyhedron counts as covered
+  // m, a region's point this close to a new coverage polyhedron counts as covered. Tighter than
+  // coverage_margin: the wall points just beyond a polyhedron's rays lie within a cell (0.2 m)
+  // of it, and at 0.3 m the tunnel's regions lost points that were still frontier (seeds 1–15:
+  // median time to 90 % 562 s at 0.3, 549 s at 0.15; cave 403 s and 396 s).
+  double region_margin = 0.15;
 };
 
 // Working storage of the voxel-grid down-sampling, kept by its owner between calls so that once
