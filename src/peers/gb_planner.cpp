@@ -203,7 +203,10 @@ double GbPlanner::uniform() {
 
 bool GbPlanner::vertexValid(const Eigen::Vector3d& x) const {
   // Vertices lie in known free space with room for the robot (GBPlanner's collision check).
-  return map_.isFree(x) && map_.isSphereClear(x, params_.robot_radius, /*unknown_is_free=*/true);
+  // Round the vertex itself the space must be known: below a ±15° LiDAR the floor under the
+  // track is often unseen, and a vertex "clear" of unknown floor lay 0.1 m above it.
+  return map_.isFree(x) && map_.isSphereClear(x, params_.robot_radius, /*unknown_is_free=*/true) &&
+         map_.isSphereClear(x, params_.vertex_known_radius, /*unknown_is_free=*/false);
 }
 
 bool GbPlanner::edgeValid(const Eigen::Vector3d& a, const Eigen::Vector3d& b,

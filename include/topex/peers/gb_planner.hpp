@@ -62,6 +62,7 @@ struct GbPlannerParams {
   double nearest_range = 4.0;       // m, a new vertex connects to vertices this close...
   int max_neighbours = 8;           // ...up to this many, nearest first
   double robot_radius = 0.6;        // m, vertex and edge clearance from occupied space
+  double vertex_known_radius = 0.4; // m, round a vertex all is known (the vehicle's radius)
   VolumetricGainParams gain;
   // A frontier vertex has this share of its rays reaching unknown space (GBPlanner
   // frontier_percentage_threshold: 0.1 for a VLP-16, 0.03 in the cave config; the cave value, as
@@ -79,7 +80,8 @@ struct GbPlannerParams {
   int max_new_frontiers = 5;            // frontier vertices remembered per local plan
   double global_distance_penalty = 0.02;  // γ, 1/m: gain·exp(−γ·route length)
   double global_reached_distance = 1.0;   // m, re-positioning ends this close to the frontier
-  double path_check_radius = 0.45;  // m, clearance the remaining path keeps as the map grows
+  double path_check_radius = 0.5;   // m, clearance the remaining path keeps as the map grows
+                                    // (the vehicle cuts corners by up to 0.1 m)
   // At a dead end with remembered frontiers but no route to any: tries, failure_period apart,
   // before they are forgotten and the exploration is complete.
   int max_global_failures = 3;
