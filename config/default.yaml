@@ -47,6 +47,13 @@ graph:                     # Algorithm 2
 local_planner:             # Eq. (1)
   min_factor: 0.05         # floor that keeps each normalised factor in (0, 1]
 
+weave:                     # paths through space taller than the ±15° fan covers weave up and down
+  half_period: 6.0         # m flown from the weave's lowest point to its highest; 0 turns it off
+  min_height: 5.6          # m, floor-to-roof height from which paths weave
+  clearance: 0.9           # m, lowest and highest point from floor and roof
+  ramp: 2.0                # m of path over which the weave eases off before the goal
+  step: 1.0                # m between the woven path's waypoints
+
 global_planner:            # Eq. (2), Algorithm 3
   sigma: 12.0              # σ, m
   gamma: 1.5               # γ, uncertainty penalty

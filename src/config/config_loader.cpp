@@ -77,6 +77,15 @@ void readAll(Section root, TopexConfig& c) {
     s.integer("num_rays", c.explorer.coverage.num_rays, 8, 100000);
   }
   {
+    Section s = root.sub("weave");
+    FanWeaveParams& w = c.explorer.weave;
+    s.real("half_period", w.half_period, 0.0, 1000.0);
+    s.real("min_height", w.min_height, 0.0, 1000.0);
+    s.real("clearance", w.clearance, 0.0, 100.0);
+    s.real("ramp", w.ramp, 0.0, 1000.0);
+    s.real("step", w.step, 0.1, 100.0);
+  }
+  {
     Section s = root.sub("frontier");
     s.real("downsample_leaf", c.explorer.frontier.downsample_leaf, 0.01, 10.0);
     s.real("coverage_margin", c.explorer.frontier.coverage_margin, 0.0, 10.0);

@@ -219,7 +219,30 @@ const Path& GoalPlanner::search(const Eigen::Vector3d& p, const Eigen::Vector3d&
   return searched_;
 }
 
-void GoalPlanner::takeSearched() { std::swap(path_, searched_.waypoints); }
+void GoalPlanner::takeSearched(const Eigen::Vector3d& p) {
+  if (params_.weave.half_period <= 0.0) {
+    std::swap(path_, searched_.waypoints);  // both keep their storage
+    return;
+  }
+  adoptPath(std::move(searched_.waypoints), p);
+}
+
+void GoalPlanner::adoptPath(std::vector<Eigen::Vector3d> path, const Eigen::Vector3d& p) {
+  // The weave goes on the way the old path was going, so a new path does not turn it round.
+  if (params_.weave.half_period <= 0.0) {
+    path_ = std::move(path);
+    return;
+  }
+  int climb = 0;
+  if (!path_.empty() && std::abs(path_.front().z() - p.z()) > 0.05) {
+    climb = path_.front().z() > p.z() ? 1 : -1;
+  }
+  path_ = weavePath(path, p, climb, *map_, params_.weave,
+                    [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                      return map_->isSphereClear(b, params_.path.robot_radius, false) &&
+                             legClear(a, b, p, /*unknown_is_free=*/false);
+                    });
+}
 
 std::optional<GoalPlanner::Violation> GoalPlanner::tooCloseAhead(
     std::span<const Eigen::Vector3d> path, const Eigen::Vector3d& p, bool reversals) const {
@@ -410,7 +433,7 @@ bool GoalPlanner::continueToward(const Eigen::Vector3d& p, const Eigen::Vector3d
   if (best < 0) return false;
   if (!flyable(search(p, viewpointOf(best)), p)) return false;
   setGoal(best);
-  takeSearched();
+  takeSearched(p);
   mode_ = "local";
   return true;
 }
@@ -438,7 +461,7 @@ bool GoalPlanner::pickUpOnTheWay(const Eigen::Vector3d& p) {
     return false;
   }
   setGoal(id);
-  takeSearched();
+  takeSearched(p);
   mode_ = "local";
   return true;
 }
@@ -452,7 +475,7 @@ bool GoalPlanner::planLocal(const Eigen::Vector3d& p) {
     if (!choice) return false;
     if (flyable(search(p, viewpointOf(choice->node)), p)) {
       setGoal(choice->node);
-      takeSearched();
+      takeSearched(p);
       mode_ = "local";
       return true;
     }
@@ -522,7 +545,7 @@ bool GoalPlanner::routeTo(const Eigen::Vector3d& p, int frontier_node) {
       return false;
     }
     setGoal(frontier_node);
-    path_ = std::move(waypoints);
+    adoptPath(std::move(waypoints), p);
     mode_ = route.shortcuts > 0 ? "global-uncertain" : "global";
     return true;
   }
@@ -534,7 +557,7 @@ bool GoalPlanner::replanToGoal(const Eigen::Vector3d& p) {
   // method's high-level intents: no flip-flopping between goals as the robot moves.
   if (mode_ == "local") {
     if (!flyable(search(p, viewpointOf(goal_node_)), p)) return false;
-    takeSearched();
+    takeSearched(p);
     return true;
   }
   return access_->currentNode() >= 0 && routeTo(p, goal_node_);

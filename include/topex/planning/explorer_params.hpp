@@ -8,6 +8,7 @@
 #include "topex/graph/topological_map_builder.hpp"
 #include "topex/mapping/coverage_polyhedron.hpp"
 #include "topex/mapping/map_params.hpp"
+#include "topex/planning/fan_weave.hpp"
 #include "topex/planning/global_planner.hpp"
 #include "topex/planning/local_planner.hpp"
 
@@ -21,6 +22,7 @@ struct ExplorerParams {
   GraphParams graph;
   LocalPlannerParams local;
   GlobalPlannerParams global;
+  FanWeaveParams weave;
   // A* from the robot to the chosen goal: extra clearance absorbs the controller's corner
   // cutting, and climbs or descents close ahead need known space round the body.
   CylinderAstarParams path{.robot_radius = 0.6, .body_radius = 0.45};

@@ -93,7 +93,9 @@ class GoalPlanner {
   const Path& search(const Eigen::Vector3d& p, const Eigen::Vector3d& goal);
   // The searched path becomes the goal's path; the two vectors swap storage, so neither
   // allocates once both have held the longest path.
-  void takeSearched();
+  void takeSearched(const Eigen::Vector3d& p);
+  // Makes `path` the planner's, woven (ExplorerParams::weave) from the robot at p.
+  void adoptPath(std::vector<Eigen::Vector3d> path, const Eigen::Vector3d& p);
   bool legClear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p,
                 bool unknown_is_free) const;
   // `from`, when given, is the polyline's first point, ahead of `path`: the re-check of the
