@@ -28,6 +28,7 @@ der:                       # Algorithm 1
   point_leaf: 0.5          # m, a region's points after a merge
   visibility_margin: 0.3   # m, segment ends skipped in the line-of-sight test
   min_region_points: 4
+  split_around_robot: true # a region whose hull holds the robot is split in two across its longest spread
 
 graph:                     # Algorithm 2
   surrounding_radius: 20.0 # m, SurroundingCoverageNodes

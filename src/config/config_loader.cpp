@@ -100,6 +100,7 @@ void readAll(Section root, TopexConfig& c) {
     s.real("point_leaf", d.point_leaf, 0.01, 10.0);
     s.real("visibility_margin", d.visibility_margin, 0.0, 10.0);
     s.integer("min_region_points", d.min_region_points, 4, 1000000);
+    s.boolean("split_around_robot", d.split_around_robot);
   }
   {
     Section s = root.sub("graph");

@@ -2,6 +2,8 @@
 
 #include "topex/common/map_assign.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cassert>
 #include <stdexcept>
@@ -205,6 +207,45 @@ void DerSet::update(std::span<const Eigen::Vector3d> frontier_points, const Occu
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
   std::erase_if(touched, [&](int id) { return regions_.count(id) == 0; });
+}
+
+void DerSet::splitAround(const Eigen::Vector3d& p, HullScratch& scratch, std::vector<int>& created,
+                         std::vector<int>& removed) {
+  std::vector<int> around;
+  for (const auto& [id, region] : regions_) {
+    if (region.polyhedron.contains(p)) around.push_back(id);
+  }
+  for (int id : around) {
+    const Der& region = regions_.at(id);
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector3d& q : region.points) mean += q.head<2>();
+    mean /= static_cast<double>(region.points.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const Eigen::Vector3d& q : region.points) {
+      const Eigen::Vector2d d = q.head<2>() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    const Eigen::Vector2d axis = eig.eigenvectors().col(1);  // the larger eigenvalue's
+    std::vector<Eigen::Vector3d> halves[2];
+    for (const Eigen::Vector3d& q : region.points) {
+      halves[(q.head<2>() - p.head<2>()).dot(axis) >= 0.0 ? 1 : 0].push_back(q);
+    }
+    const auto min_points = static_cast<std::size_t>(params_.min_region_points);
+    if (halves[0].size() < min_points || halves[1].size() < min_points) continue;
+    ConvexPolyhedron hulls[2];
+    if (!ConvexPolyhedron::fromPoints(halves[0], scratch, hulls[0]) ||
+        !ConvexPolyhedron::fromPoints(halves[1], scratch, hulls[1])) {
+      continue;
+    }
+    regions_.erase(id);
+    removed.push_back(id);
+    for (int k = 0; k < 2; ++k) {
+      const int new_id = next_id_++;
+      regions_.emplace(new_id, Der{new_id, std::move(halves[k]), std::move(hulls[k])});
+      created.push_back(new_id);
+    }
+  }
 }
 
 DerSet::Pruned DerSet::pruneCovered(const ConvexPolyhedron& coverage, double point_margin) {

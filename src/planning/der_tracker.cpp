@@ -14,6 +14,7 @@ void DerTracker::addScan(const Scan& scan) {
   extractFrontierPoints(scan.points, scan.origin, coverage_, frontier_params_, frontier_scratch_,
                         fresh_);
   buffer_.insert(buffer_.end(), fresh_.begin(), fresh_.end());
+  robot_ = scan.origin;
 }
 
 DerUpdate DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const OccupancyMap& map) {
@@ -43,6 +44,12 @@ void DerTracker::update(std::optional<ConvexPolyhedron> polyhedron, const Occupa
     // Alg. 1, on the tracker's scratch: a period that creates no region allocates nothing.
     ders_.update(kept_, map, coverage_, der_scratch_, updated_);
     out.changed.insert(out.changed.end(), updated_.begin(), updated_.end());
+    if (robot_ && ders_.params().split_around_robot) {
+      split_removed_.clear();
+      ders_.splitAround(*robot_, der_scratch_.hull_scratch, out.changed, split_removed_);
+      // A split region's id may be among the changed; it no longer exists.
+      std::erase_if(out.changed, [&](int id) { return ders_.find(id) == nullptr; });
+    }
   }
   std::sort(out.changed.begin(), out.changed.end());
   out.changed.erase(std::unique(out.changed.begin(), out.changed.end()), out.changed.end());

@@ -45,6 +45,7 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(file.explorer.path_repair_radius, def.explorer.path_repair_radius);
   EXPECT_EQ(file.explorer.path_reversal_clearance, def.explorer.path_reversal_clearance);
   EXPECT_EQ(file.explorer.coast_to_covered_goal, def.explorer.coast_to_covered_goal);
+  EXPECT_EQ(file.explorer.der.split_around_robot, def.explorer.der.split_around_robot);
   EXPECT_EQ(file.explorer.weave.half_period, def.explorer.weave.half_period);
   EXPECT_EQ(file.explorer.weave.min_height, def.explorer.weave.min_height);
   EXPECT_EQ(file.explorer.weave.clearance, def.explorer.weave.clearance);

@@ -231,5 +231,59 @@ TEST(DerPrune, WallPointsWithinTheMarginOfTheNewPolyhedronAreCovered) {
   }
 }
 
+// The walls and floor of a hall 24 m long and 12 m wide round the robot at the origin, as the
+// first scans of a start in mid-hall give them: one contiguous region, its centroid beside the
+// robot, which flying to would cover nothing.
+std::vector<Eigen::Vector3d> hallRound() {
+  std::vector<Eigen::Vector3d> points;
+  for (double x = -11.75; x <= 11.75; x += 0.5) {
+    for (double z = 0.0; z <= 6.0; z += 0.5) {
+      points.emplace_back(x, -6.0, z);
+      points.emplace_back(x, 6.0, z);
+    }
+    for (double y = -5.5; y <= 5.5; y += 0.5) points.emplace_back(x, y, 0.0);
+  }
+  return points;
+}
+
+TEST(DerSplit, ARegionRoundTheRobotIsSplitAcrossItsLongSpread) {
+  const OccupancyMap map;
+  DerSet ders(noMerging());
+  ders.update(concat({hallRound(), blob({30.0, 0.0, 3.0})}), map, PolyhedronSet{});
+  ASSERT_EQ(ders.regions().size(), 2u);
+  const int hall = regionAt(ders, {-11.75, -6.0, 0.0});
+  const int other = regionAt(ders, {30.0, 0.0, 3.0});
+  const Eigen::Vector3d robot(0.0, 0.0, 3.0);
+  ASSERT_TRUE(ders.find(hall)->polyhedron.contains(robot));
+
+  HullScratch scratch;
+  std::vector<int> created, removed;
+  ders.splitAround(robot, scratch, created, removed);
+  EXPECT_EQ(removed, std::vector<int>{hall});
+  ASSERT_EQ(created.size(), 2u);
+  EXPECT_EQ(ders.find(hall), nullptr);
+  // The halves lie either side of the robot along the hall, neither round it.
+  const Der* a = ders.find(created[0]);
+  const Der* b = ders.find(created[1]);
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  EXPECT_LT(a->polyhedron.centroid().x() * b->polyhedron.centroid().x(), 0.0);
+  EXPECT_GT(std::abs(a->polyhedron.centroid().x()), 5.0);
+  EXPECT_GT(std::abs(b->polyhedron.centroid().x()), 5.0);
+  EXPECT_FALSE(a->polyhedron.contains(robot));
+  EXPECT_FALSE(b->polyhedron.contains(robot));
+  EXPECT_EQ(a->points.size() + b->points.size(), hallRound().size());
+  // A region the robot is not inside stays as it was.
+  ASSERT_NE(ders.find(other), nullptr);
+  EXPECT_EQ(ders.find(other)->points.size(), 27u);
+
+  // Done again from the same place, nothing is round the robot any more.
+  created.clear();
+  removed.clear();
+  ders.splitAround(robot, scratch, created, removed);
+  EXPECT_TRUE(created.empty());
+  EXPECT_TRUE(removed.empty());
+}
+
 }  // namespace
 }  // namespace topex::test

@@ -29,6 +29,10 @@ struct DerParams {
   // Euclidean cluster of the accumulated frontier F and merges without the visibility test (the
   // paper clusters F; we cluster it incrementally, one planning period at a time).
   bool merge_contiguous = true;
+  // A region round the robot is split in two (DerSet::splitAround). Mine seed 8: the first
+  // scans made one region of the hall round the start, its centroid 2 m from the robot; it was
+  // reached, not covered, given up, and the run called complete at 3.8 % after 2 s.
+  bool split_around_robot = true;
 };
 
 // One DER: its frontier points and their hull Λ_DER.
@@ -116,6 +120,14 @@ class DerSet {
   // contents replaced): once both have grown, a pruning allocates nothing.
   void pruneCovered(const ConvexPolyhedron& coverage, double point_margin, HullScratch& scratch,
                     Pruned& out);
+
+  // Splits each region whose hull contains `p` (the robot's place: a region round it, whose
+  // centroid it stands at without seeing the region) in two, by the vertical plane through p
+  // across the region's longest horizontal spread; each half keeps min_region_points or the
+  // region stays whole. The new regions' ids are appended to `created`, the split ones' to
+  // `removed`.
+  void splitAround(const Eigen::Vector3d& p, HullScratch& scratch, std::vector<int>& created,
+                   std::vector<int>& removed);
 
   // HasMutualVisibility: every vertex of each polyhedron sees the other's centroid without an
   // occupied cell or a coverage polyhedron in between.

@@ -56,6 +56,8 @@ class DerTracker {
   DerScratch der_scratch_;               // update's working vectors, kept between periods
   std::vector<int> updated_;             // scratch: the regions Alg. 1 created or changed
   DerSet::Pruned pruned_;                // scratch: what a new coverage polyhedron pruned
+  std::optional<Eigen::Vector3d> robot_;  // the last scan's origin
+  std::vector<int> split_removed_;        // scratch: regions split round the robot
 };
 
 }  // namespace topex
