@@ -1,5 +1,6 @@
 #include "world_catalog.hpp"
 
+#include "topex/sim/ground_truth.hpp"
 #include "topex/sim/mine_generator.hpp"
 #include "topex/sim/tunnel_generator.hpp"
 #include "topex/worlds/world_file.hpp"
@@ -43,6 +44,7 @@ bool isProcedural(const std::string& name) {
 
 GeneratedWorld makeWorld(const WorldRequest& request, const TopexConfig& config) {
   GeneratedWorld world;
+  bool seal = false;
   if (request.name == "cave") {
     CaveParams params = config.cave;
     params.seed = request.seed;
@@ -78,6 +80,7 @@ GeneratedWorld makeWorld(const WorldRequest& request, const TopexConfig& config)
       // A start the user gives is checked below against the vehicle's radius.
       if (request.start) spec.start.reset();
       world = loadWorldFile(spec);
+      seal = spec.seal_unreachable;
     } catch (const WorldLoadError& e) {
       throw WorldError(e.what());
     }
@@ -91,6 +94,7 @@ GeneratedWorld makeWorld(const WorldRequest& request, const TopexConfig& config)
     }
     world.start = *request.start;
   }
+  if (seal) sealUnreachable(world.world, world.start, config.truth);
   return world;
 }
 

@@ -169,4 +169,18 @@ void GroundTruth::clearObservations() {
   detected_ = explored_ = detected_reachable_ = explored_reachable_ = 0;
 }
 
+size_t sealUnreachable(VoxelWorld& world, const Eigen::Vector3d& start,
+                       const GroundTruthParams& params) {
+  const GroundTruth truth(world, start, params);
+  if (truth.reachableCellCount() == 0) return 0;  // a bad start: leave the world as it is
+  size_t filled = 0;
+  for (size_t i = 0; i < world.cellCount(); ++i) {
+    if (!world.isSolidIndex(i) && !truth.isReachable(i)) {
+      world.setSolidIndex(i, true);
+      ++filled;
+    }
+  }
+  return filled;
+}
+
 }  // namespace topex

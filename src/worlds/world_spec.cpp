@@ -58,7 +58,7 @@ WorldFileSpec loadWorldSpec(const std::string& yaml_path) {
   if (!root.IsMap()) throw WorldLoadError(yaml_path + ": a world description must be a mapping");
   static const std::set<std::string> kKeys = {"name",   "source",      "scale",      "up_axis",
                                               "drop_meshes", "bounds", "start", "start_yaw",
-                                              "resolution",  "wall_thickness"};
+                                              "resolution",  "wall_thickness", "seal_unreachable"};
   WorldFileSpec spec;
   spec.name = std::filesystem::path(yaml_path).stem().string();
   for (const auto& entry : root) {
@@ -94,6 +94,12 @@ WorldFileSpec loadWorldSpec(const std::string& yaml_path) {
       spec.resolution = positive(value, yaml_path, key);
     } else if (key == "wall_thickness") {
       spec.wall_thickness = positive(value, yaml_path, key);
+    } else if (key == "seal_unreachable") {
+      try {
+        spec.seal_unreachable = value.as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(yaml_path, key, "must be true or false");
+      }
     }
   }
   if (spec.source.empty()) fail(yaml_path, "source", "missing (the world file to load)");

@@ -84,6 +84,36 @@ TEST(GroundTruth, SlotNarrowerThanTheBodyBlocksTheRoomBehindIt) {
   EXPECT_FALSE(tn.isReachable(narrow.index(narrow.cellOf(Eigen::Vector3d(3.5, 1.4, 1.4)))));
 }
 
+TEST(GroundTruth, SealingFillsWhatTheBodyCannotReachAndKeepsWhatItCan) {
+  // The same two rooms through a 0.6 m slot: a sensor sees through it into the far room, where
+  // the vehicle can never go. Sealed, the far room and the slot beyond the body's reach are rock.
+  VoxelWorld w = solidWithBox({40, 14, 14}, {2, 2, 2}, {12, 12, 12});
+  carve(w, {26, 2, 2}, {36, 12, 12});
+  carve(w, {12, 6, 6}, {26, 9, 9});
+  const Eigen::Vector3d start(1.4, 1.4, 1.4);
+  const Eigen::Vector3d far_room(6.2, 1.4, 1.4);
+  const GroundTruth before(w, start, GroundTruthParams{});
+  ASSERT_FALSE(w.isSolid(far_room));
+  const double free_before = static_cast<double>(w.freeCellCount());
+
+  const size_t filled = sealUnreachable(w, start, GroundTruthParams{});
+  EXPECT_EQ(static_cast<double>(filled), free_before - static_cast<double>(w.freeCellCount()));
+  EXPECT_GE(filled, 1000u);  // the far room's 10³ cells and more of the slot
+  EXPECT_TRUE(w.isSolid(far_room));
+  EXPECT_TRUE(w.isSolid(Eigen::Vector3d(3.5, 1.4, 1.4)));  // the slot past the body's reach
+  // What the body reaches is as it was, cell for cell.
+  const GroundTruth after(w, start, GroundTruthParams{});
+  EXPECT_EQ(after.reachableCellCount(), before.reachableCellCount());
+  EXPECT_EQ(static_cast<size_t>(w.freeCellCount()), after.reachableCellCount());
+  // A ray from the near room along the slot now stops in it instead of crossing the far room.
+  const double hit = w.castRay(Eigen::Vector3d(1.5, 1.5, 1.5), Eigen::Vector3d::UnitX(), 20.0,
+                               [](size_t, double) {});
+  EXPECT_LT(hit, 3.0);
+  // A start in rock (nothing reachable) leaves the world alone.
+  VoxelWorld untouched = w;
+  EXPECT_EQ(sealUnreachable(untouched, Eigen::Vector3d(0.1, 0.1, 0.1), GroundTruthParams{}), 0u);
+}
+
 TEST(GroundTruth, ExploredGrowsWithScansIsBoundedByDetectedAndCoverageStaysInRange) {
   // A long corridor 30 m x 3 m x 3 m.
   const VoxelWorld w = solidWithBox({160, 19, 19}, {2, 2, 2}, {152, 17, 17});

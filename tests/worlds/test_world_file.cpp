@@ -456,6 +456,11 @@ TEST_F(WorldFiles, YamlSpecResolvesSourceAndRejectsBadKeys) {
   const std::string start = write("cfg/start.yaml", "source: ../room.obj\nstart: [1, 2]\n");
   EXPECT_NE(message(start).find("start"), std::string::npos);
   EXPECT_NE(message(write("cfg/nosrc.yaml", "name: x\n")).find("source"), std::string::npos);
+  EXPECT_FALSE(spec.seal_unreachable);
+  const std::string sealed = write("cfg/sealed.yaml", "source: ../room.obj\nseal_unreachable: true\n");
+  EXPECT_TRUE(topex::loadWorldSpec(sealed).seal_unreachable);
+  const std::string bad_seal = write("cfg/badseal.yaml", "source: ../room.obj\nseal_unreachable: maybe\n");
+  EXPECT_NE(message(bad_seal).find("seal_unreachable"), std::string::npos);
 }
 
 // ---- The shared real-world files, through config/worlds/*.yaml.

@@ -79,4 +79,12 @@ class GroundTruth {
   Eigen::AlignedBox3d reachable_bounds_;
 };
 
+// Makes every free cell of `world` that a GroundTruth over it from `start` does not count
+// reachable solid, and returns how many. For worlds from files: a mesh is a shell, the space
+// outside it (and inside its pillars) is free in the grid, and scans through a hole in the
+// shell find frontier there that no vehicle can reach. The reachable space stays the same: the
+// cells filled lie beyond the collision radius of every place the vehicle can be.
+size_t sealUnreachable(VoxelWorld& world, const Eigen::Vector3d& start,
+                       const GroundTruthParams& params = {});
+
 }  // namespace topex

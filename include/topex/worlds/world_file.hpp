@@ -25,6 +25,10 @@ struct WorldFileSpec {
   std::optional<Eigen::Vector3d> start;       // m, world frame; chosen automatically if absent
   double start_yaw = 0.0;                     // rad
   double resolution = 0.2;                    // m, cell edge
+  // Free space the vehicle cannot reach from the start is made solid (sealUnreachable) by the
+  // apps that load the world: for a mesh whose shell has holes, through which scans would find
+  // frontier outside it.
+  bool seal_unreachable = false;
   double wall_thickness = 0.4;  // m, surfaces are thickened to this so rays cannot slip through
   // The grid's cell limit, checked before anything is allocated: loading takes about 6 bytes a
   // cell (the grid and the start search's labels), so the default is about 2.4 GB.
