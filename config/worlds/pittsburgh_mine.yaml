@@ -5,8 +5,8 @@ name: pittsburgh_mine
 source: ../../../shared/data/worlds/pittsburgh_mine.dae
 up_axis: z
 bounds: {min: [-0.6, -327.8, -0.2], max: [252.9, 0.6, 3.0]}
-# The start is in a 3.2 m wide passage. The one before (98.5, -135.9, 1.7) was in a 1.4 m slot
-# the planners' clearance does not fit through: every planner stopped there within 18 s at
-# under 1 % coverage.
-start: [199.4, -290.0, 1.3]
+# The start has 1.15 m clearance in a passage 2-3 m wide. The one before (98.5, -135.9, 1.7)
+# was in a 1.4 m slot the planners' clearance does not fit through: every planner stopped there
+# within 18 s at under 1 % coverage.
+start: [199.0, -291.5, 1.6]
 start_yaw: 1.5708
