@@ -39,7 +39,7 @@ double vertical(const OccupancyMap& map, const Eigen::Vector3d& q, double dir, d
 }  // namespace
 
 std::vector<Eigen::Vector3d> weavePath(
-    const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p, int climb,
+    std::vector<Eigen::Vector3d> path, const Eigen::Vector3d& p, int climb,
     const OccupancyMap& map, const FanWeaveParams& params,
     const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& clear) {
   if (params.half_period <= 0.0 || path.empty()) return path;

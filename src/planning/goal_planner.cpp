@@ -237,7 +237,7 @@ void GoalPlanner::adoptPath(std::vector<Eigen::Vector3d> path, const Eigen::Vect
   if (!path_.empty() && std::abs(path_.front().z() - p.z()) > 0.05) {
     climb = path_.front().z() > p.z() ? 1 : -1;
   }
-  path_ = weavePath(path, p, climb, *map_, params_.weave,
+  path_ = weavePath(std::move(path), p, climb, *map_, params_.weave,
                     [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
                       return map_->isSphereClear(b, params_.path.robot_radius, false) &&
                              legClear(a, b, p, /*unknown_is_free=*/false);

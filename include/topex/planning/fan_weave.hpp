@@ -32,7 +32,7 @@ struct FanWeaveParams {
 // in direction `climb` (+1 up, -1 down, 0 toward the farther bound), turning at the bounds; it blends out to the path's last
 // point, which is kept. Each leg must pass `clear(a, b)`; points whose legs do not keep their
 // original altitude. Returns `path` unchanged when nothing weaves.
-std::vector<Eigen::Vector3d> weavePath(const std::vector<Eigen::Vector3d>& path,
+std::vector<Eigen::Vector3d> weavePath(std::vector<Eigen::Vector3d> path,
                                        const Eigen::Vector3d& p, int climb,
                                        const OccupancyMap& map, const FanWeaveParams& params,
                                        const std::function<bool(const Eigen::Vector3d&,
