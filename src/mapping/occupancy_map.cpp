@@ -631,6 +631,14 @@ bool OccupancyMap::isSphereClear(const Eigen::Vector3d& center, double radius,
   return q.clear(root, 0, base);
 }
 
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> OccupancyMap::knownBounds() const {
+  if (tree_->size() == 0) return std::nullopt;
+  double x0, y0, z0, x1, y1, z1;
+  tree_->getMetricMin(x0, y0, z0);
+  tree_->getMetricMax(x1, y1, z1);
+  return std::make_pair(Eigen::Vector3d(x0, y0, z0), Eigen::Vector3d(x1, y1, z1));
+}
+
 double OccupancyMap::resolution() const { return tree_->getResolution(); }
 
 double OccupancyMap::freeVolume() const {

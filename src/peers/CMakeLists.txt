@@ -1,4 +1,4 @@
 # Peer exploration planners for the benchmark (frontier, gbplanner-style).
 topex_add_library(topex_peers
-  SOURCES path_safety.cpp frontier_planner.cpp gb_planner.cpp
+  SOURCES frontier_planner.cpp gb_planner.cpp
   PUBLIC_DEPS topex_planning topex_graph topex_mapping Eigen3::Eigen)

@@ -1,6 +1,6 @@
 #include "topex/peers/gb_planner.hpp"
 
-#include "path_safety.hpp"
+#include "topex/planning/path_safety.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -212,7 +212,7 @@ bool GbPlanner::vertexValid(const Eigen::Vector3d& x) const {
 bool GbPlanner::edgeValid(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& p) const {
   return map_.isSegmentFree(a, b, /*unknown_is_free=*/false) &&
-         peers::segmentSafe(map_, a, b, p, params_.robot_radius, params_.path);
+         path_safety::segmentSafe(map_, a, b, p, params_.robot_radius, params_.path);
 }
 
 void GbPlanner::buildLocalGraph(const Eigen::Vector3d& p) {
@@ -409,7 +409,7 @@ int GbPlanner::joinGlobal(const Eigen::Vector3d& p, std::vector<Eigen::Vector3d>
   std::sort(order.begin(), order.end());
   for (size_t k = 0; k < order.size() && k < 6; ++k) {
     const Eigen::Vector3d& x = global_.vertices[static_cast<size_t>(order[k].second)];
-    if (peers::segmentSafe(map_, p, x, p, params_.path_check_radius, params_.path)) {
+    if (path_safety::segmentSafe(map_, p, x, p, params_.path_check_radius, params_.path)) {
       lead.clear();
       return order[k].second;
     }
@@ -455,7 +455,7 @@ bool GbPlanner::planGlobal(const Eigen::Vector3d& p) {
     std::vector<Eigen::Vector3d> path = lead;
     const std::vector<Eigen::Vector3d> along = polylineOf(global_, route);
     path.insert(path.end(), along.begin(), along.end());
-    if (peers::pathSafe(map_, path, p, params_.path_check_radius, params_.path)) {
+    if (path_safety::pathSafe(map_, path, p, params_.path_check_radius, params_.path)) {
       global_target_ = best;
       ++repositionings_;
       setPath(std::move(path), "global");
@@ -471,7 +471,7 @@ bool GbPlanner::planGlobal(const Eigen::Vector3d& p) {
       // the route failed, and the frontier would be dropped with the blocked edge kept.
       bool safe = true;
       for (size_t i = 0; safe && i + 1 < edge.size(); ++i) {
-        safe = peers::segmentSafe(map_, edge[i], edge[i + 1], p, params_.path_check_radius,
+        safe = path_safety::segmentSafe(map_, edge[i], edge[i + 1], p, params_.path_check_radius,
                                   params_.path);
       }
       if (!safe) {
@@ -503,11 +503,11 @@ PlanOutput GbPlanner::step(const Scan& scan, const Pose& pose, double time) {
   }
   map_.insertScan(scan.points, scan.origin);
   recordTrack(p);
-  peers::trimPassed(path_, p);
+  path_safety::trimPassed(path_, p);
 
   const bool blocked =
-      !path_.empty() && !peers::pathSafe(map_, path_, p, params_.path_check_radius, params_.path);
-  const double remaining = path_.empty() ? 0.0 : (path_.front() - p).norm() + peers::pathLength(path_);
+      !path_.empty() && !path_safety::pathSafe(map_, path_, p, params_.path_check_radius, params_.path);
+  const double remaining = path_.empty() ? 0.0 : (path_.front() - p).norm() + path_safety::pathLength(path_);
   bool plan = false;
   if (mode_ == "global") {
     const Eigen::Vector3d& target = global_.vertices[static_cast<size_t>(global_target_)];

@@ -6,6 +6,9 @@
 
 #include <Eigen/Core>
 
+#include <optional>
+#include <utility>
+
 #include <iosfwd>
 #include <cstdint>
 #include <memory>
@@ -89,6 +92,8 @@ class OccupancyMap {
   bool isSphereClear(const Eigen::Vector3d& center, double radius, bool unknown_is_free) const;
 
   double resolution() const;
+  // The box of every cell the map knows (free or occupied), m; nullopt while it knows none.
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> knownBounds() const;
   // Volume of the known free cells, m³ (the planner's own view, not ground truth).
   double freeVolume() const;
   // Writes the map as OctoMap binary (.bt, opens in octovis). False with no exception on I/O error.

@@ -1,10 +1,10 @@
-#include "path_safety.hpp"
+#include "topex/planning/path_safety.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace topex::peers {
+namespace topex::path_safety {
 
 bool segmentSafe(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                  const Eigen::Vector3d& p, double radius, const CylinderAstarParams& astar) {
@@ -53,4 +53,4 @@ double pathLength(const std::vector<Eigen::Vector3d>& path) {
   return length;
 }
 
-}  // namespace topex::peers
+}  // namespace topex::path_safety

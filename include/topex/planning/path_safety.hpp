@@ -1,5 +1,5 @@
 #pragma once
-// Path checks shared by the peer planners, with the rules Explorer uses for the paths it flies:
+// Path checks shared by the peer planners and the closing sweep, with the rules Explorer uses for the paths it flies:
 // sphere clearance against occupied space (unknown may be passed, the sensor sees ahead of a
 // level move), and climbs or descents close ahead need known space round the body because the
 // ±15° LiDAR never sees straight down or up (steepThroughUnknown).
@@ -11,7 +11,7 @@
 
 #include <vector>
 
-namespace topex::peers {
+namespace topex::path_safety {
 
 // The straight move a → b keeps `radius` from occupied cells (samples within 0.8 m of the
 // robot at `p` are skipped: a robot that drifted near a wall must be able to fly away) and obeys
@@ -28,4 +28,4 @@ void trimPassed(std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& p);
 
 double pathLength(const std::vector<Eigen::Vector3d>& path);
 
-}  // namespace topex::peers
+}  // namespace topex::path_safety
