@@ -86,6 +86,13 @@ explorer:
   path_repair_range: 4.0   # m, the stretch ahead re-planned when it comes too close to a wall (0: off)
   path_repair_radius: 0.5  # m, "too close" for that stretch
   path_reversal_clearance: 0.8  # m, the same for a turn sharper than 90° on it
+  closing_sweep: true      # with no frontier node left, fly the map's own frontier before calling it complete
+  sweep:                   # that nearest-frontier sweep
+    floor_gap_clearance: 2.0  # m, a cell with unknown only above or below counts with nothing occupied this close
+    wall_clearance: 0.4    # m, a cell this close to a wall is a gap between the LiDAR's rings
+    min_cluster_cells: 10  # frontier clusters smaller than this (0.4 m lattice cells) are noise
+    stall_goals: 3         # the sweep ends after this many goals in a row that each added under stall_min_gain (0: never)
+    stall_min_gain: 10.0   # m³
 
 lidar:                     # the paper's VLP-16-like sensor
   rings: 16

@@ -138,6 +138,13 @@ void readAll(Section root, TopexConfig& c) {
     s.real("path_reversal_clearance", e.path_reversal_clearance, 0.0, 5.0);
     s.real("track_spacing", e.track_spacing, 0.05, 10.0);
     readAstar(s.sub("path_astar"), e.path);
+    s.boolean("closing_sweep", e.closing_sweep);
+    Section w = s.sub("sweep");
+    w.real("floor_gap_clearance", e.sweep.floor_gap_clearance, 0.0, 10.0);
+    w.real("wall_clearance", e.sweep.wall_clearance, 0.0, 10.0);
+    w.integer("min_cluster_cells", e.sweep.min_cluster_cells, 1, 1000000);
+    w.integer("stall_goals", e.sweep.stall_goals, 0, 1000000);
+    w.real("stall_min_gain", e.sweep.stall_min_gain, 0.0, 1e9);
   }
   {
     Section s = root.sub("lidar");

@@ -32,6 +32,7 @@ ModeCode modeCode(const std::string& mode) noexcept {
   if (mode == "global-uncertain") return ModeCode::GlobalUncertain;
   if (mode == "coast") return ModeCode::Coast;
   if (mode == "home") return ModeCode::Home;
+  if (mode == "sweep") return ModeCode::Sweep;
   return ModeCode::Other;
 }
 
@@ -44,6 +45,7 @@ const char* modeName(ModeCode code) noexcept {
     case ModeCode::Coast: return "coast";
     case ModeCode::Home: return "home";
     case ModeCode::Other: return "other";
+    case ModeCode::Sweep: return "sweep";
   }
   return "?";
 }

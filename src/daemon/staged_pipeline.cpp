@@ -80,7 +80,8 @@ StagedPipeline::StagedPipeline(const ExplorerParams& explorer, const DaemonConfi
       der_updates_(kPeriodRing + 2, DerUpdate{}),
       graph_(explorer.graph, explorer.track_spacing),
       graph_snapshots_(kGraphRing + 3, TopologicalGraph{}),
-      planner_(explorer) {
+      planner_(explorer),
+      sweep_(explorer.sweep) {
   map_snapshots_.attach(map_);
   reserveEach(der_updates_, [](DerUpdate& u) { u.changed.reserve(kChangedRegions); });
   graph_changes_.changed.reserve(kChangedRegions);
@@ -340,11 +341,27 @@ bool StagedPipeline::planningStep() {
     if (!replica_.outbox().empty()) graph_bell_.ring();
     if (graph_message_.checkpoint) completeCheckpoint(std::move(graph_message_.checkpoint));
     replica_.outbox().clear();
-    if (has_coverage_ && replica_.graph().numNodes(NodeKind::Frontier) == 0 &&
-        !planner_.hasGoal() && !replica_.relinkPending()) {
+    const bool method_done = has_coverage_ &&
+                             replica_.graph().numNodes(NodeKind::Frontier) == 0 &&
+                             !planner_.hasGoal() && !replica_.relinkPending();
+    if (method_done && params_.closing_sweep) {
+      // As Explorer: the map's own frontier before complete, found on the whole map once (a
+      // longer period, at most once a mission) and then round the robot.
+      if (!sweeping_) sweep_.updateWholeMap(*graph_message_.map);
+      sweeping_ = true;
+      const double t =
+          std::chrono::duration<double>(graph_message_.stamp.time_since_epoch()).count();
+      status_ = sweep_.step(*graph_message_.map, pose_.pose.position, t) ==
+                        PlannerStatus::Complete
+                    ? PlannerStatus::Complete
+                    : PlannerStatus::Exploring;
+      sweep_changed_ |= sweep_.takePathChanged();
+    } else if (method_done) {
       status_ = PlannerStatus::Complete;
-    } else if (planner_.hasGoal()) {
-      status_ = PlannerStatus::Exploring;
+    } else {
+      if (sweeping_) sweep_.clearGoal();
+      sweeping_ = false;
+      if (planner_.hasGoal()) status_ = PlannerStatus::Exploring;
     }
     frontier_nodes_.store(replica_.graph().numNodes(NodeKind::Frontier),
                           std::memory_order_relaxed);
@@ -412,13 +429,22 @@ std::optional<ExplorerState> StagedPipeline::finalState() {
 void StagedPipeline::publish(const Pose& pose, rt::TimePoint origin, std::uint64_t seq) {
   PlanMessage message;
   // As in lock-step: any re-plan counts as a change; trimming passed waypoints does not.
-  message.path_changed = planner_.path() != sent_path_;
-  planner_.trimPassed(pose.position);
-  sent_path_ = planner_.path();
+  const PlanPath* path = nullptr;
+  if (sweeping_) {
+    message.path_changed = sweep_changed_ || !sent_sweep_;
+    path = &sweep_.path();
+    last_mode_ = "sweep";
+  } else {
+    message.path_changed = planner_.path() != sent_path_ || sent_sweep_;
+    planner_.trimPassed(pose.position);
+    sent_path_ = planner_.path();
+    path = &planner_.path();
+    last_mode_ = planner_.mode();
+  }
+  sweep_changed_ = false;
+  sent_sweep_ = sweeping_;
   message.status = status_;
-  const PlanPath* path = &planner_.path();
   if (!path->empty()) message.goal = path->back();
-  last_mode_ = planner_.mode();
   if (home_.active()) {
     // The planner keeps its goal for later; the way home is what the vehicle flies now.
     home_.trim(pose.position);

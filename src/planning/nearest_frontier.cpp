@@ -324,6 +324,10 @@ bool NearestFrontier::chooseGoal(const Eigen::Vector3d& p) {
   path_ = std::move(best_path.waypoints);
   target_ = best_target;
   have_goal_ = true;
+  if (params_.stall_goals > 0 && !measuring_) {
+    measuring_ = true;
+    goal_volume_ = map_->freeVolume();
+  }
   path_changed_ = true;
   return true;
 }
@@ -332,6 +336,7 @@ PlannerStatus NearestFrontier::step(const OccupancyMap& map, const Eigen::Vector
                                     double time) {
   bind(map);
   now_ = time;
+  if (exhausted_) return status_ = PlannerStatus::Complete;
   path_safety::trimPassed(path_, p);
 
   const bool blocked =
@@ -369,6 +374,16 @@ PlannerStatus NearestFrontier::step(const OccupancyMap& map, const Eigen::Vector
         }
       }
       if (stuck) blacklistFrontier(target_);
+      if (measuring_ && (reached || seen || stuck)) {
+        measuring_ = false;
+        const bool low = map.freeVolume() - goal_volume_ < params_.stall_min_gain;
+        low_gain_goals_ = low ? low_gain_goals_ + 1 : 0;
+        if (low_gain_goals_ >= params_.stall_goals) {
+          exhausted_ = true;
+          clearGoal();
+          return status_ = PlannerStatus::Complete;
+        }
+      }
       if (reached || seen || blocked || stuck) {
         have_goal_ = false;
         path_.clear();

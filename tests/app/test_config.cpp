@@ -51,6 +51,12 @@ TEST(Config, ShippedDefaultFileMatchesBuiltInDefaults) {
   EXPECT_EQ(file.explorer.weave.clearance, def.explorer.weave.clearance);
   EXPECT_EQ(file.explorer.weave.ramp, def.explorer.weave.ramp);
   EXPECT_EQ(file.explorer.weave.step, def.explorer.weave.step);
+  EXPECT_EQ(file.explorer.closing_sweep, def.explorer.closing_sweep);
+  EXPECT_EQ(file.explorer.sweep.floor_gap_clearance, def.explorer.sweep.floor_gap_clearance);
+  EXPECT_EQ(file.explorer.sweep.wall_clearance, def.explorer.sweep.wall_clearance);
+  EXPECT_EQ(file.explorer.sweep.min_cluster_cells, def.explorer.sweep.min_cluster_cells);
+  EXPECT_EQ(file.explorer.sweep.stall_goals, def.explorer.sweep.stall_goals);
+  EXPECT_EQ(file.explorer.sweep.stall_min_gain, def.explorer.sweep.stall_min_gain);
   EXPECT_EQ(file.vehicle.lookahead, def.vehicle.lookahead);
   EXPECT_EQ(file.lidar.rings, def.lidar.rings);
   EXPECT_EQ(file.lidar.horizontal_resolution_deg, def.lidar.horizontal_resolution_deg);
@@ -84,6 +90,12 @@ TEST(Config, ValuesOverrideDefaults) {
   EXPECT_EQ(c.explorer.global.sigma, 7.5);
   EXPECT_EQ(c.explorer.global.gamma, 3.0);
   EXPECT_EQ(c.truth.collision_radius, 0.3);  // follows the vehicle
+  const TopexConfig off = parseConfig(
+      "explorer: {closing_sweep: false, sweep: {floor_gap_clearance: 1.5}}\n", "t");
+  EXPECT_FALSE(off.explorer.closing_sweep);
+  EXPECT_EQ(off.explorer.sweep.floor_gap_clearance, 1.5);
+  EXPECT_NE(errorOf("explorer: {sweep: {floor_gap_clearance: -1}}").find("explorer.sweep.floor_gap_clearance"),
+            std::string::npos);
 }
 
 TEST(Config, BadValuesNameTheKeyAndTheReason) {

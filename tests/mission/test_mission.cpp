@@ -2,12 +2,16 @@
 #include "topex/mission/lockstep_mission.hpp"
 #include "topex/planning/explorer.hpp"
 #include "topex/sim/cave_generator.hpp"
+#include "topex/sim/lidar_simulator.hpp"
 #include "topex/sim/tunnel_generator.hpp"
 #include "topex/sim/voxel_world.hpp"
+#include "topex/worlds/world_file.hpp"
 
 #include "../support/test_worlds.hpp"
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 namespace topex {
 namespace {
@@ -166,6 +170,56 @@ MissionResult flyTopo(const GeneratedWorld& world, double time_limit,
                           config.truth, mission_params);
   Explorer explorer(config.explorer);
   return mission.run(explorer);
+}
+
+// A closed 24 × 24 × 4 m room with an 8 × 8 m bay 8 m high in its roof, the robot under the
+// bay: the method explores it all. What the map leaves as frontier after that is the unseen
+// floor and ceiling between the LiDAR's rings, and the closing sweep must not chase it (with
+// the peer's 1 m floor-gap clearance and no stall rule it flew from patch to patch until the
+// run stalled).
+TEST(Mission, TheClosingSweepLeavesTheGapsBetweenTheRingsAlone) {
+  VoxelWorld world(Eigen::Vector3d::Zero(), Eigen::Vector3i(140, 140, 75), 0.2, true);
+  test::carveBox(world, {2.0, 2.0, 1.0}, {26.0, 26.0, 5.0});
+  test::carveBox(world, {10.0, 10.0, 5.0}, {18.0, 18.0, 13.0});
+  auto fly = [&](bool sweep) {
+    ExplorerParams params;
+    params.closing_sweep = sweep;
+    LockstepMission mission(world, {14, 14, 2.5}, 0.0, {}, {}, {}, shortMission(600));
+    Explorer explorer(params);
+    return mission.run(explorer);
+  };
+  const MissionResult method_only = fly(false);
+  ASSERT_TRUE(method_only.completed) << "stop: " << method_only.stop_reason;
+  const MissionResult swept = fly(true);
+  EXPECT_EQ(swept.collisions, 0);
+  EXPECT_TRUE(swept.completed) << "stop: " << swept.stop_reason;
+  EXPECT_GE(swept.coverage, method_only.coverage - 1e-9);
+  EXPECT_LT(swept.sim_time_s, method_only.sim_time_s + 60.0)
+      << "the sweep flew on for " << swept.sim_time_s - method_only.sim_time_s << " s";
+}
+
+// The SubT vertical shaft tile (../shared/data/worlds): its upper chamber is a vault 26 m
+// across whose roof, 7–9 m over where the robot flies, no beam of the ±15° LiDAR reaches within
+// ζ_detect. The method alone calls the exploration complete with that vault unseen; the
+// closing sweep climbs into it.
+TEST(Mission, TheClosingSweepExploresTheVerticalShaftsVault) {
+  const std::filesystem::path yaml =
+      std::filesystem::path(TOPEX_SOURCE_DIR) / "config" / "worlds" / "subt_cave_vertical_shaft.yaml";
+  const WorldFileSpec spec = loadWorldSpec(yaml.string());
+  if (!std::filesystem::exists(spec.source)) {
+    GTEST_SKIP() << "shared world not found at " << spec.source;
+  }
+  const GeneratedWorld world = loadWorldFile(spec);
+  TopexConfig config = defaultConfig();
+  config.explorer.closing_sweep = false;
+  const MissionResult method_only = flyTopo(world, 900.0, config);
+  ASSERT_TRUE(method_only.completed) << "stop: " << method_only.stop_reason;
+  EXPECT_LT(method_only.coverage, 0.9);
+  config.explorer.closing_sweep = true;
+  const MissionResult swept = flyTopo(world, 900.0, config);
+  EXPECT_EQ(swept.collisions, 0);
+  EXPECT_TRUE(swept.completed) << "stop: " << swept.stop_reason;
+  EXPECT_GE(swept.coverage, 0.95) << "stop: " << swept.stop_reason;
 }
 
 // The procedural tunnel of seed 3, as `topex sim --world tunnel --seed 3` flies it: the

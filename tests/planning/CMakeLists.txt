@@ -1,5 +1,6 @@
 topex_add_test(test_planners
   SOURCES test_local_planner.cpp test_global_planner.cpp test_goal_planner.cpp test_fan_weave.cpp
+    test_nearest_frontier.cpp
   DEPS topex_planning)
 # Return home over the topological graph: a built split room, and after a lock-step run.
 topex_add_test(test_home_planner SOURCES test_home_planner.cpp

@@ -25,7 +25,7 @@ struct ScanMessage {
 // The planner's mode as a number: a message carries it instead of the planner's string
 // ("global-uncertain" is past the short-string buffer, so copying it allocated), and the thread
 // that plans publishes it in an atomic for stats() read from any thread while running.
-enum class ModeCode : std::uint8_t { None = 0, Local, Global, GlobalUncertain, Coast, Home, Other };
+enum class ModeCode : std::uint8_t { None = 0, Local, Global, GlobalUncertain, Coast, Home, Other, Sweep };
 ModeCode modeCode(const std::string& mode) noexcept;
 const char* modeName(ModeCode code) noexcept;  // "" for None
 

@@ -11,6 +11,7 @@
 #include "topex/daemon/pipeline.hpp"
 #include "topex/daemon/plan_edges.hpp"
 #include "topex/daemon/home_route.hpp"
+#include "topex/planning/nearest_frontier.hpp"
 #include "topex/mapping/map_snapshots.hpp"
 #include "topex/planning/coverage_sampler.hpp"
 #include "topex/planning/der_tracker.hpp"
@@ -181,6 +182,10 @@ class StagedPipeline final : public Pipeline, public CheckpointedPipeline {
   rt::SnapshotPool<TopologicalGraph> graph_snapshots_;     // the graphs handed to planning
   // Planning stage only.
   GoalPlanner planner_;
+  NearestFrontier sweep_;  // ExplorerParams::closing_sweep, as Explorer runs it
+  bool sweeping_ = false;
+  bool sweep_changed_ = false;  // the sweep's path changed since the last plan was sent
+  bool sent_sweep_ = false;     // the last plan sent was the sweep's
   GraphReplica replica_;
   GraphMessage graph_message_;
   PoseMessage pose_;

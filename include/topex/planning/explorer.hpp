@@ -15,6 +15,7 @@
 #include "topex/planning/explorer_state.hpp"
 #include "topex/planning/goal_planner.hpp"
 #include "topex/planning/graph_maintainer.hpp"
+#include "topex/planning/nearest_frontier.hpp"
 
 namespace topex {
 
@@ -30,6 +31,8 @@ class Explorer final : public ExplorationPlanner {
   const PolyhedronSet& coverage() const { return ders_.coverage(); }
   const DerSet& ders() const { return ders_.ders(); }
   int currentCoverageNode() const { return graph_.currentNode(); }
+  // True while the closing sweep (ExplorerParams::closing_sweep) flies the map's frontier.
+  bool sweeping() const { return sweeping_; }
   const ExplorerParams& params() const { return params_; }
 
   // A copy of everything the stages carry between steps (the pose is the caller's to add), and
@@ -44,11 +47,13 @@ class Explorer final : public ExplorationPlanner {
   DerTracker ders_;
   GraphMaintainer graph_;
   GoalPlanner planner_;
+  NearestFrontier sweep_;
 
   double last_plan_time_ = -1e9;
   PlannerStatus status_ = PlannerStatus::Starting;
   bool started_ = false;
   bool restored_ = false;  // the next output's path is new to whoever reads it
+  bool sweeping_ = false;
 };
 
 // The planner's edits applied at once to the graph stage's own graph.

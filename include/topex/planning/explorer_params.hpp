@@ -11,6 +11,7 @@
 #include "topex/planning/fan_weave.hpp"
 #include "topex/planning/global_planner.hpp"
 #include "topex/planning/local_planner.hpp"
+#include "topex/planning/nearest_frontier.hpp"
 
 namespace topex {
 
@@ -58,6 +59,21 @@ struct ExplorerParams {
   // (tunnel seed 13 grazed the wall beyond such a turn at 0.67 m)
   double path_reversal_clearance = 0.8;
   double track_spacing = 0.5;  // m, spacing of the flown track kept for edges between nodes
+  // When no frontier node is left, the map's own frontier (free space beside unknown space) is
+  // explored nearest first (NearestFrontier on the explorer's map) before the explorer reports
+  // complete. The method's frontier is made of scan points, so space the ±15° LiDAR never
+  // swept has none: the roof of a chamber taller than the band reaches from where the robot
+  // flew (the SubT vertical shaft's, 14 % of its volume, was left so). false: complete at once.
+  bool closing_sweep = true;
+  // The sweep takes the map's frontier the method had no reason to leave: the unseen patches
+  // between the LiDAR's rings on a floor or roof the method covered are frontier cells with
+  // unknown space only below or above them, and the sweep would chase them one by one (a
+  // 24 m room's floor and ceiling kept it busy until the run stalled). Such a cell counts only
+  // with nothing occupied within floor_gap_clearance: open air under a roof never seen. And
+  // the sweep ends after three goals in a row that added under 10 m³ each to the map (the gaps
+  // on the tunnels' walls). A rule by time instead (30 s under 20 m³, gbplanner's stall rule)
+  // ended the vertical shaft's sweep on its flight to the vault.
+  NearestFrontierParams sweep{.floor_gap_clearance = 2.0, .stall_goals = 3};
 };
 
 }  // namespace topex

@@ -72,6 +72,14 @@ struct NearestFrontierParams {
   // diagonal) from everything not known free.
   double goal_clearance = 0.6;      // m
   double goal_backoff = 2.0;        // m
+  // With stall_goals > 0, exploration is complete once that many goals in a row were reached,
+  // seen or given up having added less than stall_min_gain each to the map's known free
+  // volume: what is left is gaps between the LiDAR's rings on walls seen at a grazing angle,
+  // a flight for a few cells each (the closing sweep on the tunnels flew from one to the next
+  // until the time limit). A goal's gain counts from when it was chosen, over the re-plans of
+  // blocked paths after it. 0: every cluster is flown to.
+  int stall_goals = 0;
+  double stall_min_gain = 10.0;     // m³
 };
 
 class NearestFrontier {
@@ -80,7 +88,7 @@ class NearestFrontier {
 
   // Every scan, after `map` took it, with the robot at p: checks the path against the map, and
   // at the planning rate (or when the path is blocked) detects the frontier round p and keeps or
-  // changes the goal. Complete when no frontier cluster is left at all.
+  // changes the goal. Complete when no frontier cluster is left at all, or by the stall rule.
   PlannerStatus step(const OccupancyMap& map, const Eigen::Vector3d& p, double time);
 
   // Re-detects the frontier cells in the search region round `center` (step() does this at the
@@ -140,6 +148,10 @@ class NearestFrontier {
   double progress_best_ = 0.0;
   double progress_time_ = 0.0;
   PlannerStatus status_ = PlannerStatus::Starting;
+  bool measuring_ = false;       // a goal's gain is being measured
+  double goal_volume_ = 0.0;     // m³, the map's free volume when that goal was chosen
+  int low_gain_goals_ = 0;       // goals in a row that added under stall_min_gain
+  bool exhausted_ = false;      // the stall rule ended the exploration
 };
 
 }  // namespace topex
