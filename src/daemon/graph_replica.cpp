@@ -25,6 +25,11 @@ void GraphReplica::reset(const TopologicalGraph& graph, int current_node, std::u
   current_node_ = current_node;
   applied_ = std::max(applied_, applied);
   while (!pending_.empty() && pending_.front().seq <= applied_) pending_.pop_front();
+  if (graph_.numNodes(NodeKind::Frontier) > 0) {
+    relink_found_nothing_ = false;
+  } else if (last_relink_seq_ > 0 && applied_ >= last_relink_seq_) {
+    relink_found_nothing_ = true;
+  }
   for (const GraphEdit& edit : pending_) apply(edit);
 }
 
@@ -53,7 +58,10 @@ void GraphReplica::removeEdge(int a, int b) { record({GraphEdit::Kind::RemoveEdg
 void GraphReplica::giveUp(int der) { record({GraphEdit::Kind::GiveUp, der, -1, 0}); }
 
 bool GraphReplica::linkAllRegions() {
-  if (!relinkPending()) record({GraphEdit::Kind::LinkAllRegions, -1, -1, 0});
+  if (!relinkPending()) {
+    record({GraphEdit::Kind::LinkAllRegions, -1, -1, 0});
+    last_relink_seq_ = next_seq_ - 1;
+  }
   return false;
 }
 

@@ -343,7 +343,8 @@ bool StagedPipeline::planningStep() {
     replica_.outbox().clear();
     const bool method_done = has_coverage_ &&
                              replica_.graph().numNodes(NodeKind::Frontier) == 0 &&
-                             !planner_.hasGoal() && !replica_.relinkPending();
+                             !planner_.hasGoal() &&
+                             (!replica_.relinkPending() || replica_.relinkFoundNothing());
     if (method_done && params_.closing_sweep) {
       // As Explorer: the map's own frontier before complete, found on the whole map once (a
       // longer period, at most once a mission) and then round the robot.

@@ -94,5 +94,24 @@ TEST(GraphReplica, LinkAllRegionsIsDeferredToTheGraphStage) {
   EXPECT_FALSE(r.relinkPending()) << "the graph published after the request shows its result";
 }
 
+TEST(GraphReplica, ARelinkAnsweredWithNoFrontierNodeSaysThereIsNothingLeft) {
+  // The planner asks for a relink every period it finds no frontier node, so one is always on
+  // its way; the planning stage tells "nothing left" by the last answered one.
+  TopologicalGraph empty;
+  empty.addCoverageNode({0, 0, 0}, 0);
+  GraphReplica r;
+  r.reset(empty, 0, 0);
+  EXPECT_FALSE(r.relinkFoundNothing()) << "nothing asked yet";
+  r.linkAllRegions();
+  EXPECT_FALSE(r.relinkFoundNothing()) << "asked, not answered";
+  r.reset(empty, 0, 1);
+  EXPECT_TRUE(r.relinkFoundNothing());
+  r.linkAllRegions();  // asked again: the last answer still holds
+  EXPECT_TRUE(r.relinkPending());
+  EXPECT_TRUE(r.relinkFoundNothing());
+  r.reset(twoRooms(), 0, 2);  // a region came back
+  EXPECT_FALSE(r.relinkFoundNothing());
+}
+
 }  // namespace
 }  // namespace topex::daemon

@@ -12,6 +12,7 @@
 
 #include "topex/daemon/staged_pipeline.hpp"
 #include "pipeline_fixture.hpp"
+#include "../support/test_worlds.hpp"
 
 namespace topex::daemon {
 namespace {
@@ -89,6 +90,48 @@ TEST(StagedPipeline, EveryStageRunsOnItsThreadAndPlansReachBothReaders) {
   EXPECT_EQ(m.stages[4].service.count, 3u) << "planning: a plan per period";
   EXPECT_GT(pipeline.ders().coverage().size(), 0);
   EXPECT_GT(pipeline.map().freeVolume(), 100.0);
+}
+
+// Hovering in a closed 6 × 6 × 2.4 m room: every wall is seen within ζ_coverage, so the method
+// has no frontier node left, but the LiDAR's band never meets the floor or the ceiling. The
+// planning stage then sweeps the map's own frontier (mode sweep), as the lock-step explorer
+// does; without the sweep it calls the exploration complete.
+TEST(StagedPipeline, WithNoFrontierNodeLeftThePlanningStageSweepsTheMapsFrontier) {
+  VoxelWorld room(Eigen::Vector3d::Zero(), Eigen::Vector3i(40, 40, 25), 0.2, true);
+  test::carveBox(room, {1.0, 1.0, 1.0}, {7.0, 7.0, 3.4});
+  const Pose pose{Eigen::Vector3d(4.1, 4.1, 2.2), 0.0};
+  for (const bool sweep : {true, false}) {
+    SCOPED_TRACE(sweep ? "with the sweep" : "without the sweep");
+    Fixture f;
+    ExplorerParams params = f.core.explorer;
+    params.closing_sweep = sweep;
+    const rt::TimePoint t0 = f.clock.now();
+    StagedPipeline pipeline(params, DaemonConfig{}, f.clock, f.monitor, t0);
+    pipeline.start();
+    for (std::uint64_t i = 0; i < 60; ++i) {
+      std::this_thread::sleep_until(t0 + i * 100ms);
+      ScanMessage m;
+      m.scan = f.lidar.scan(room, pose.position, pose.yaw, 0.1 * static_cast<double>(i));
+      m.pose = pose;
+      m.stamp = t0 + i * 100ms;
+      m.seq = i;
+      ASSERT_TRUE(pipeline.pushScan(std::move(m)));
+      ASSERT_TRUE(waitFor([&] { return pipeline.stats().scans_planned == i + 1; }, 5s));
+    }
+    const char* want = sweep ? "exploring" : "complete";
+    EXPECT_TRUE(waitFor([&] { return pipeline.stats().status == want; }, 5s))
+        << "status " << pipeline.stats().status;
+    EXPECT_EQ(pipeline.stats().frontier_nodes, 0);
+    if (sweep) {
+      EXPECT_EQ(pipeline.stats().mode, "sweep");
+      PlanMessage plan;
+      EXPECT_TRUE(waitFor([&] { return pipeline.latestPlan(PlanReader::FcLink, plan); }, 5s));
+      EXPECT_EQ(plan.mode, ModeCode::Sweep);
+      EXPECT_TRUE(plan.goal.has_value());
+      EXPECT_FALSE(plan.waypoints().empty());
+    }
+    pipeline.stop();
+  }
 }
 
 TEST(StagedPipeline, AFloodOfStaleScansIsShedOrDroppedNotQueued) {

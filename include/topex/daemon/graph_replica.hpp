@@ -46,6 +46,10 @@ class GraphReplica final : public GraphAccess {
   std::vector<GraphEdit>& outbox() { return outbox_; }
   // True while a link-all request is on its way or not yet reflected in the replica.
   bool relinkPending() const;
+  // True when the graph stage has answered a link-all request and the graph it published after
+  // it still had no frontier node: the planner asks again every period it finds none, so one is
+  // always pending, and this is how the planning stage knows there is nothing left to link.
+  bool relinkFoundNothing() const { return relink_found_nothing_; }
   std::uint64_t applied() const { return applied_; }
 
  private:
@@ -58,6 +62,8 @@ class GraphReplica final : public GraphAccess {
   std::uint64_t next_seq_ = 1;
   std::uint64_t applied_ = 0;
   std::deque<GraphEdit> pending_;  // sent, not yet in a published graph
+  std::uint64_t last_relink_seq_ = 0;  // the last link-all request's seq (0: none yet)
+  bool relink_found_nothing_ = false;
   std::vector<GraphEdit> outbox_;
 };
 
