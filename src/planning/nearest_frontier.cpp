@@ -294,19 +294,25 @@ bool NearestFrontier::chooseGoal(const Eigen::Vector3d& p) {
       // frontier cell is known free, and so is the way the robot came: search known space.
       path = cylinderAstar(*map_, p, c.target, params_.known_path);
     }
-    if (!path.found()) {
-      // A failure counts once per failure_period: chooseGoal runs every period while no goal is
-      // found, and the same search on the same map fails the same way.
+    // A failure counts once per failure_period: chooseGoal runs every period while no goal is
+    // found, and the same search on the same map fails the same way.
+    auto fail = [&] {
       auto [it, fresh] = failures_.try_emplace(c.key, Failures{0, -1e9});
       if (now_ - it->second.last_time >= params_.failure_period) {
         it->second.last_time = now_;
         if (++it->second.count >= params_.max_goal_failures) blacklistFrontier(c.target);
       }
+    };
+    if (!path.found()) {
+      fail();
       continue;
     }
-    // A path A* just found but the path check rejects is not a failure of the target (the
-    // check's radius and body rule differ slightly from the search's): tried again later.
+    // A path A* just found but the path check rejects (its radius and body rule differ slightly
+    // from the search's) fails the target too: the robot holds while no goal is found, so the
+    // map does not change and the check fails the same way every time (the vertical shaft's
+    // last cluster held the frontier peer for 180 s, until the bench's plateau rule ended it).
     if (!path_safety::pathSafe(*map_, path.waypoints, p, params_.path_check_radius, params_.path)) {
+      fail();
       continue;
     }
     if (path.cost < best_path.cost) {

@@ -3,13 +3,16 @@
 #include "topex/mission/lockstep_mission.hpp"
 #include "topex/peers/frontier_planner.hpp"
 #include "topex/peers/gb_planner.hpp"
+#include "topex/config/config.hpp"
 #include "topex/sim/cave_generator.hpp"
+#include "topex/worlds/world_file.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <set>
 #include <string>
@@ -30,6 +33,29 @@ MissionResult flyT(Planner& planner, double limit, std::set<std::string>* modes 
   return mission.run(planner, [&](const MissionProgress& p) {
     if (modes) modes->insert(p.mode);
   });
+}
+
+// The SubT vertical shaft tile (../shared/data/worlds), as `topex sim --planner frontier` flies
+// it. The last cluster's path, found by A*, was refused by the path check each time it was
+// chosen, and the robot held there for 180 s at 33.6 % until the bench's plateau rule ended
+// the run: a refused path now fails its target as a search that finds none does.
+TEST(PeerMissions, FrontierPlannerExploresTheVerticalShaft) {
+  const std::filesystem::path yaml =
+      std::filesystem::path(TOPEX_SOURCE_DIR) / "config" / "worlds" / "subt_cave_vertical_shaft.yaml";
+  const WorldFileSpec spec = loadWorldSpec(yaml.string());
+  if (!std::filesystem::exists(spec.source)) {
+    GTEST_SKIP() << "shared world not found at " << spec.source;
+  }
+  const GeneratedWorld world = loadWorldFile(spec);
+  const TopexConfig config = defaultConfig();
+  MissionParams mp = config.mission;
+  mp.time_limit = 600.0;
+  LockstepMission mission(world.world, world.start, world.start_yaw, config.lidar, config.vehicle,
+                          config.truth, mp);
+  FrontierPlanner planner;
+  const MissionResult r = mission.run(planner);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.coverage, 0.9) << "stop: " << r.stop_reason << " at " << r.sim_time_s << " s";
 }
 
 TEST(PeerMissions, FrontierPlannerExploresTheT) {
