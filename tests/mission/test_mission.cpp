@@ -5,13 +5,12 @@
 #include "topex/sim/lidar_simulator.hpp"
 #include "topex/sim/tunnel_generator.hpp"
 #include "topex/sim/voxel_world.hpp"
-#include "topex/worlds/world_file.hpp"
 
+#include "../support/shared_worlds.hpp"
 #include "../support/test_worlds.hpp"
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 
 namespace topex {
 namespace {
@@ -203,13 +202,10 @@ TEST(Mission, TheClosingSweepLeavesTheGapsBetweenTheRingsAlone) {
 // ζ_detect. The method alone calls the exploration complete with that vault unseen; the
 // closing sweep climbs into it.
 TEST(Mission, TheClosingSweepExploresTheVerticalShaftsVault) {
-  const std::filesystem::path yaml =
-      std::filesystem::path(TOPEX_SOURCE_DIR) / "config" / "worlds" / "subt_cave_vertical_shaft.yaml";
-  const WorldFileSpec spec = loadWorldSpec(yaml.string());
-  if (!std::filesystem::exists(spec.source)) {
-    GTEST_SKIP() << "shared world not found at " << spec.source;
-  }
-  const GeneratedWorld world = loadWorldFile(spec);
+  std::string missing;
+  const std::optional<GeneratedWorld> shaft = test::sharedWorld("subt_cave_vertical_shaft", missing);
+  if (!shaft) GTEST_SKIP() << "shared world not found at " << missing;
+  const GeneratedWorld& world = *shaft;
   TopexConfig config = defaultConfig();
   config.explorer.closing_sweep = false;
   const MissionResult method_only = flyTopo(world, 900.0, config);

@@ -1,3 +1,4 @@
+#include "../support/shared_worlds.hpp"
 #include "../support/test_worlds.hpp"
 
 #include "topex/mission/lockstep_mission.hpp"
@@ -5,14 +6,12 @@
 #include "topex/peers/gb_planner.hpp"
 #include "topex/config/config.hpp"
 #include "topex/sim/cave_generator.hpp"
-#include "topex/worlds/world_file.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <memory>
 #include <set>
 #include <string>
@@ -40,13 +39,10 @@ MissionResult flyT(Planner& planner, double limit, std::set<std::string>* modes 
 // chosen, and the robot held there for 180 s at 33.6 % until the bench's plateau rule ended
 // the run: a refused path now fails its target as a search that finds none does.
 TEST(PeerMissions, FrontierPlannerExploresTheVerticalShaft) {
-  const std::filesystem::path yaml =
-      std::filesystem::path(TOPEX_SOURCE_DIR) / "config" / "worlds" / "subt_cave_vertical_shaft.yaml";
-  const WorldFileSpec spec = loadWorldSpec(yaml.string());
-  if (!std::filesystem::exists(spec.source)) {
-    GTEST_SKIP() << "shared world not found at " << spec.source;
-  }
-  const GeneratedWorld world = loadWorldFile(spec);
+  std::string missing;
+  const std::optional<GeneratedWorld> shaft = test::sharedWorld("subt_cave_vertical_shaft", missing);
+  if (!shaft) GTEST_SKIP() << "shared world not found at " << missing;
+  const GeneratedWorld& world = *shaft;
   const TopexConfig config = defaultConfig();
   MissionParams mp = config.mission;
   mp.time_limit = 600.0;
