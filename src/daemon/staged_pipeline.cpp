@@ -346,8 +346,8 @@ bool StagedPipeline::planningStep() {
                              !planner_.hasGoal() &&
                              (!replica_.relinkPending() || replica_.relinkFoundNothing());
     if (method_done && params_.closing_sweep) {
-      // As Explorer: the map's own frontier before complete, found on the whole map once (a
-      // longer period, at most once a mission) and then round the robot.
+      // As Explorer: the map's own frontier before complete, found on the whole map when the
+      // sweep starts (one longer period) and then round the robot.
       if (!sweeping_) sweep_.updateWholeMap(*graph_message_.map);
       sweeping_ = true;
       const double t =

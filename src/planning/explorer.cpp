@@ -42,8 +42,8 @@ PlanOutput Explorer::step(const Scan& scan, const Pose& pose, double time) {
                              graph_.graph().numNodes(NodeKind::Frontier) == 0 &&
                              !planner_.hasGoal();
     if (method_done && params_.closing_sweep && !sweeping_) {
-      // The sweep's frontier is found on the whole map once; from then on round the robot,
-      // where the map changes.
+      // The sweep's frontier is found on the whole map when it starts; from then on round the
+      // robot, where the map changes.
       sweep_.updateWholeMap(map_);
       sweeping_ = true;
     } else if (!method_done && sweeping_) {
