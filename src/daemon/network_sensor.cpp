@@ -24,9 +24,6 @@ rt::Duration fromSeconds(double s) { return duration_cast<rt::Duration>(duration
 constexpr std::size_t kBufferSize = 2048;
 // Datagrams handled per poll round, so that a flood cannot keep the thread from its poses.
 constexpr int kBurst = 256;
-// How fast the clock-offset estimate may grow back after a low sample: 100 ppm covers the
-// drift between a free-running sensor clock and ours, and forgets a one-off early estimate.
-constexpr double kOffsetDriftAllowance = 1e-4;
 
 sensors::Vlp16AssemblerParams assemblerParams(const SensorInputSettings& s) {
   constexpr double kDeg = std::numbers::pi / 180.0;
@@ -154,17 +151,35 @@ void NetworkSensor::takePoses() {
     poses_in_.fetch_add(1, std::memory_order_relaxed);
     last_pose_ = p;
     if (!vlp16_) continue;
-    if (!offset_s_) {
+    const double local_s = poseTime(p);
+    if (!sensor_clock_.value()) {
       // No packet yet, so no sensor clock to place the pose on.
       poses_early_.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
     sensors::PoseSample s;
-    s.stamp_s = seconds(p.received) - *offset_s_;
+    s.stamp_s = local_s - *sensor_clock_.value();
     s.position = p.position_enu;
     s.orientation = p.orientation_enu;
     assembler_.addPose(s);
   }
+}
+
+double NetworkSensor::poseTime(const fc::VehiclePose& p) {
+  const double arrived = seconds(p.received);
+  // The autopilot's own stamp says when the pose held; the arrival time adds whatever the link
+  // and our threads delayed it by, which differs from one run (or replay) to the next.
+  if (p.fc_time_us == 0) return arrived;
+  const auto source = static_cast<std::size_t>(p.source);
+  const double remote = static_cast<double>(p.fc_time_us) * 1e-6;
+  std::optional<double>& last = last_fc_time_s_[source];
+  if (last && remote < *last) {
+    pose_clocks_[source].reset();
+    ++pose_clock_restarts_;
+  }
+  last = remote;
+  pose_clocks_[source].update(arrived, remote);
+  return pose_clocks_[source].toLocal(remote);
 }
 
 void NetworkSensor::onVlp16(std::span<const std::uint8_t> bytes, rt::TimePoint now) {
@@ -178,14 +193,7 @@ void NetworkSensor::onVlp16(std::span<const std::uint8_t> bytes, rt::TimePoint n
   assembler_.addPacket(*decoded);
   // The sensor clock (µs past the hour, free-running or GPS-disciplined) against ours: the
   // smallest difference seen is the one with the least network delay in it.
-  const double local_s = seconds(now);
-  const double sample = local_s - assembler_.sensorTime();
-  if (!offset_s_ || sample < *offset_s_) {
-    offset_s_ = sample;
-  } else {
-    *offset_s_ = std::min(sample, *offset_s_ + kOffsetDriftAllowance * (local_s - offset_checked_s_));
-  }
-  offset_checked_s_ = local_s;
+  const double offset_s = sensor_clock_.update(seconds(now), assembler_.sensorTime());
   if (!assembler_.takeScan(scan_)) return;
   // The scan's stamp is its mid time; the pose there is the vehicle's while it was taken.
   Pose pose;
@@ -194,7 +202,7 @@ void NetworkSensor::onVlp16(std::span<const std::uint8_t> bytes, rt::TimePoint n
   } else {
     pose = Pose{scan_.origin, last_pose_ ? last_pose_->yaw_enu : 0.0};
   }
-  publish(pose, timeAt(assembler_.sensorTime() + *offset_s_), now);
+  publish(pose, timeAt(assembler_.sensorTime() + offset_s), now);
 }
 
 void NetworkSensor::onScanChunk(std::span<const std::uint8_t> bytes, rt::TimePoint now) {
@@ -287,7 +295,11 @@ NetworkSensorStats NetworkSensor::stats() const {
         }
       }
       s.assembler = assembler_.stats();
-      s.clock_offset_s = offset_s_;
+      s.clock_offset_s = sensor_clock_.value();
+      const auto source = static_cast<std::size_t>(
+          last_pose_ ? last_pose_->source : fc::PoseSource::kOdometry);
+      s.pose_clock_offset_s = pose_clocks_[source].value();
+      s.pose_clock_restarts = pose_clock_restarts_;
     } else {
       for (std::size_t i = 0; i < sensors::kScanRejectCount; ++i) {
         if (const std::uint64_t n = reassembler_.stats().rejected[i]; n > 0) {

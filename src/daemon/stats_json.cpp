@@ -210,6 +210,9 @@ nlohmann::json makeStats(const StatsInputs& in) {
                      {"packet_gaps", a.packet_gaps},
                      {"poses_rejected", a.poses_rejected}};
       sj["clock_offset_s"] = n.clock_offset_s ? nlohmann::json(*n.clock_offset_s) : nlohmann::json(nullptr);
+      sj["pose_clock_offset_s"] =
+          n.pose_clock_offset_s ? nlohmann::json(*n.pose_clock_offset_s) : nlohmann::json(nullptr);
+      sj["pose_clock_restarts"] = n.pose_clock_restarts;
     }
     if (n.reassembler) {
       const sensors::ScanReassemblerStats& r = *n.reassembler;

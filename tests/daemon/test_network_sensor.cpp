@@ -129,8 +129,8 @@ TEST(NetworkSensor, RegisteredScansArriveWholeAndALostChunkDropsOnlyItsScan) {
   EXPECT_EQ(st.reassembler->scans_lost, 1u);  // scan 1, incomplete when scan 2 completed
 }
 
-TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
-  // A closed 20 × 12 × 6 m room; the vehicle hovers at `at`, turned by `yaw`.
+// A closed 20 × 12 × 6 m room centred on the origin.
+VoxelWorld closedRoom() {
   VoxelWorld world(Eigen::Vector3d(-10, -6, -3), Eigen::Vector3i(100, 60, 30), 0.2, false);
   for (int x = 0; x < 100; ++x) {
     for (int y = 0; y < 60; ++y) {
@@ -141,6 +141,12 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
       }
     }
   }
+  return world;
+}
+
+TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
+  // The vehicle hovers at `at`, turned by `yaw`.
+  const VoxelWorld world = closedRoom();
   const Eigen::Vector3d at(3.0, -1.0, 0.5);
   const double yaw = 0.9;
 
@@ -205,6 +211,79 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
   ASSERT_TRUE(st.assembler.has_value());
   EXPECT_EQ(st.assembler->rotations_without_pose, 0u);
   ASSERT_TRUE(st.clock_offset_s.has_value());
+}
+
+TEST(NetworkSensor, PosesArePlacedAtTheAutopilotsStampsNotWhenTheyArrive) {
+  // The vehicle flies along x at 2 m/s. The autopilot stamps each pose (ODOMETRY time_usec, on
+  // a clock of its own); the link hands them over in bursts every 80 ms, as a loaded link
+  // thread does. Placed at their arrival, the poses would lag the vehicle by up to 8 cm.
+  const VoxelWorld world = closedRoom();
+  const Eigen::Vector3d start(-2.0, 0.5, 0.0);
+  const Eigen::Vector3d velocity(2.0, 0.0, 0.0);
+  const auto positionAt = [&](double t) -> Eigen::Vector3d { return start + t * velocity; };
+  constexpr double kSensorMinusSim = 1234.5;  // s
+  constexpr double kAutopilotMinusSim = 77.0;  // s
+
+  DaemonConfig config;
+  config.sensor = "vlp16";
+  config.sensor_input.bind = "127.0.0.1:0";
+  rt::SteadyClock clock;
+  rt::DeadlineMonitor monitor(clock, monitorConfig());
+  CapturePipeline pipeline;
+  std::mutex pose_mutex;
+  std::vector<fc::VehiclePose> pending;
+  PoseFeed feed = [&](fc::VehiclePose& out) {
+    std::lock_guard lock(pose_mutex);
+    if (pending.empty()) return false;
+    out = pending.front();
+    pending.erase(pending.begin());
+    return true;
+  };
+  NetworkSensor sensor(config, clock, monitor, pipeline, feed, quietLogger(), clock.now());
+  sensor.start();
+
+  fc::UdpSocket sender("127.0.0.1:0");
+  LidarParams lidar;
+  // The VLP-16's own 0.2°, at which the packets' timing is the real one (coarser, the emulator
+  // stamps each packet a few ms before its last firing and the sensor clock lags by that).
+  lidar.horizontal_resolution_deg = 0.2;
+  hil::Vlp16Emulator emulator(lidar, kSensorMinusSim);
+  std::vector<fc::VehiclePose> held;  // stamped by the autopilot, not yet through the link
+  const auto begin = std::chrono::steady_clock::now();
+  for (int tick = 0; tick <= 100; ++tick) {
+    const double t = 0.01 * tick;
+    std::this_thread::sleep_until(begin + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                              std::chrono::duration<double>(t)));
+    fc::VehiclePose p;
+    p.source = fc::PoseSource::kOdometry;
+    p.position_enu = positionAt(t);
+    p.has_yaw = true;
+    p.fc_time_us = static_cast<std::uint64_t>(std::llround((t + kAutopilotMinusSim) * 1e6));
+    held.push_back(p);
+    if (tick % 8 == 0) {
+      std::lock_guard lock(pose_mutex);
+      for (fc::VehiclePose& h : held) {
+        h.received = clock.now();
+        pending.push_back(h);
+      }
+      held.clear();
+    }
+    emulator.advance(world, nullptr, positionAt(t), 0.0, t, [&](std::span<const std::uint8_t> bytes) {
+      ASSERT_EQ(sender.sendTo(bytes, sensor.localAddress()).status, fc::IoStatus::kOk);
+    });
+  }
+  ASSERT_TRUE(eventually([&] { return pipeline.scans().size() >= 6; }));
+  sensor.stop();
+  const NetworkSensorStats st = sensor.stats();
+  ASSERT_TRUE(st.assembler.has_value());
+  EXPECT_EQ(st.assembler->rotations_without_pose, 0u);
+  EXPECT_EQ(st.assembler->poses_rejected, 0u);
+  ASSERT_TRUE(st.pose_clock_offset_s.has_value());
+  for (const ScanMessage& m : pipeline.scans()) {
+    // The scan's stamp is its mid time on the sensor clock.
+    const Eigen::Vector3d truth = positionAt(m.scan.stamp - kSensorMinusSim);
+    EXPECT_LT((m.pose.position - truth).norm(), 0.01) << "scan at " << m.scan.stamp;
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "topex/daemon/pipeline.hpp"
 #include "topex/fc/fc_link.hpp"
 #include "topex/fc/udp_socket.hpp"
+#include "topex/sensors/clock_offset.hpp"
 #include "topex/sensors/scan_reassembler.hpp"
 #include "topex/sensors/vlp16_assembler.hpp"
 #include "topex/sensors/vlp16_packet.hpp"
@@ -54,6 +55,9 @@ struct NetworkSensorStats {
   std::optional<sensors::Vlp16AssemblerStats> assembler;
   std::optional<sensors::ScanReassemblerStats> reassembler;
   std::optional<double> clock_offset_s;  // vlp16: local clock minus sensor clock
+  // vlp16: local clock minus the autopilot's (its ODOMETRY time_usec), which places the poses.
+  std::optional<double> pose_clock_offset_s;
+  std::uint64_t pose_clock_restarts = 0;  // the autopilot's stamps went back (it rebooted)
 };
 
 // The network sensor thread of topexd (`--sensor vlp16|scan`).
@@ -88,6 +92,8 @@ class NetworkSensor {
   void logRejects(rt::TimePoint now);
   double seconds(rt::TimePoint t) const;
   rt::TimePoint timeAt(double seconds) const;
+  // Local seconds at which the autopilot stamped `p` (its arrival time if it has no stamp).
+  double poseTime(const fc::VehiclePose& p);
 
   const DaemonConfig& config_;
   const rt::Clock& clock_;
@@ -106,8 +112,11 @@ class NetworkSensor {
   sensors::Vlp16Assembler assembler_;
   sensors::ScanReassembler reassembler_;
   Scan scan_;
-  std::optional<double> offset_s_;        // local seconds minus sensor seconds, min-filtered
-  double offset_checked_s_ = 0.0;         // local time the offset last aged
+  sensors::ClockOffset sensor_clock_;  // local seconds minus sensor seconds
+  // Local seconds minus the autopilot's, one per pose source: each may keep its own clock.
+  std::array<sensors::ClockOffset, 2> pose_clocks_{};
+  std::array<std::optional<double>, 2> last_fc_time_s_{};
+  std::uint64_t pose_clock_restarts_ = 0;
   std::optional<fc::VehiclePose> last_pose_;
   std::array<std::uint64_t, sensors::kVlp16RejectCount> vlp16_rejects_{};
   std::uint64_t truncated_ = 0;
