@@ -88,6 +88,8 @@ TEST(DaemonSoak, MemoryStaysFlatWhileScansFlowAndTheMapDoesNotGrow) {
               static_cast<double>(a) / 1024.0, rss.front().first, static_cast<double>(b) / 1024.0,
               rss.back().first, rss.size());
   EXPECT_LT(b, a + kMaxGrowthKb) << "resident memory grew by " << (b - a) << " kB in steady state";
+  fs::remove_all(state);
+  for (const char* name : {"stats.json", "topexd.log", "config.yaml"}) fs::remove(tempPath(name));
 }
 
 }  // namespace
