@@ -108,6 +108,10 @@ TEST(StagedPipeline, WithNoFrontierNodeLeftThePlanningStageSweepsTheMapsFrontier
     const rt::TimePoint t0 = f.clock.now();
     StagedPipeline pipeline(params, DaemonConfig{}, f.clock, f.monitor, t0);
     pipeline.start();
+    // The room is seen whole from where the robot hovers, so the method runs out of frontier
+    // nodes after a few periods while the map keeps a frontier above and below the LiDAR's band.
+    bool swept = false;            // a sweep plan with a goal and a path went out
+    bool complete_before = false;  // complete before any sweep plan
     for (std::uint64_t i = 0; i < 60; ++i) {
       std::this_thread::sleep_until(t0 + i * 100ms);
       ScanMessage m;
@@ -117,19 +121,36 @@ TEST(StagedPipeline, WithNoFrontierNodeLeftThePlanningStageSweepsTheMapsFrontier
       m.seq = i;
       ASSERT_TRUE(pipeline.pushScan(std::move(m)));
       ASSERT_TRUE(waitFor([&] { return pipeline.stats().scans_planned == i + 1; }, 5s));
-    }
-    const char* want = sweep ? "exploring" : "complete";
-    EXPECT_TRUE(waitFor([&] { return pipeline.stats().status == want; }, 5s))
-        << "status " << pipeline.stats().status;
-    EXPECT_EQ(pipeline.stats().frontier_nodes, 0);
-    if (sweep) {
-      EXPECT_EQ(pipeline.stats().mode, "sweep");
       PlanMessage plan;
-      EXPECT_TRUE(waitFor([&] { return pipeline.latestPlan(PlanReader::FcLink, plan); }, 5s));
-      EXPECT_EQ(plan.mode, ModeCode::Sweep);
-      EXPECT_TRUE(plan.goal.has_value());
-      EXPECT_FALSE(plan.waypoints().empty());
+      if (pipeline.latestPlan(PlanReader::FcLink, plan) && plan.mode == ModeCode::Sweep &&
+          plan.goal && !plan.waypoints().empty()) {
+        swept = true;
+      }
+      complete_before = complete_before || (!swept && pipeline.stats().status == "complete");
     }
+    // Hovering, the sweep reaches its targets without seeing them and, after stall_goals of
+    // them, may end: still sweeping or done after sweeping, depending on how the planning
+    // periods fell (a slow build shifts them). Without the sweep the run ends at once.
+    if (sweep) {
+      EXPECT_FALSE(complete_before) << "complete without sweeping the map's frontier first";
+      EXPECT_TRUE(waitFor([&] {
+        PlanMessage plan;
+        if (pipeline.latestPlan(PlanReader::FcLink, plan) && plan.mode == ModeCode::Sweep &&
+            plan.goal && !plan.waypoints().empty()) {
+          swept = true;
+        }
+        return swept;
+      }, 5s)) << "no sweep plan with a goal went out";
+      const PipelineStats st = pipeline.stats();
+      EXPECT_TRUE(st.status == "complete" || (st.status == "exploring" && st.mode == "sweep"))
+          << "status " << st.status << ", mode " << st.mode;
+    } else {
+      EXPECT_FALSE(swept);
+      EXPECT_TRUE(waitFor([&] { return pipeline.stats().status == "complete"; }, 5s))
+          << "status " << pipeline.stats().status;
+      EXPECT_NE(pipeline.stats().mode, "sweep");
+    }
+    EXPECT_EQ(pipeline.stats().frontier_nodes, 0);
     pipeline.stop();
   }
 }
