@@ -282,7 +282,10 @@ TEST(NetworkSensor, PosesArePlacedAtTheAutopilotsStampsNotWhenTheyArrive) {
   for (const ScanMessage& m : pipeline.scans()) {
     // The scan's stamp is its mid time on the sensor clock.
     const Eigen::Vector3d truth = positionAt(m.scan.stamp - kSensorMinusSim);
-    EXPECT_LT((m.pose.position - truth).norm(), 0.01) << "scan at " << m.scan.stamp;
+    // Placed at arrival they are 2-12 cm off; what is left here is the test's own sending
+    // (under 1 mm in a plain build, about 1 cm in a ThreadSanitizer one, where computing the
+    // packets delays each send).
+    EXPECT_LT((m.pose.position - truth).norm(), 0.025) << "scan at " << m.scan.stamp;
   }
 }
 
