@@ -220,8 +220,18 @@ TEST(AllocSteadyState, StagedPipelineStageThreadsAllocateNothing) {
   const double window = envSeconds("TOPEX_ALLOC_WINDOW_S", 5.0);
   HeldDaemon d("staged");
   d.start();
-  const std::vector<ThreadFigure> figures = d.measure(kStagedThreads, settle, window);
-  print("staged", figures, d.scansInWindow(), window);
+  // On a loaded machine the stages go over their budgets, thin scans and cast fewer rays, and
+  // the held vehicle's map takes longer to stop growing (a growing region set or graph
+  // allocates). So up to three windows: the first without an allocation is the steady state.
+  // An allocation per scan or per period shows in every one of them.
+  std::vector<ThreadFigure> figures;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    figures = d.measure(kStagedThreads, attempt == 0 ? settle : 0.0, window);
+    print("staged", figures, d.scansInWindow(), window);
+    bool clean = true;
+    for (const ThreadFigure& f : figures) clean = clean && f.counts.allocations == 0;
+    if (clean) break;
+  }
   d.stop();
   ASSERT_GT(d.scansInWindow(), static_cast<std::uint64_t>(5 * window)) << "scans flowed";
   EXPECT_LT(d.sim().stats().distance_m, 0.5) << "held: the map must stop growing";
