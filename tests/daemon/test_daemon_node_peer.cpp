@@ -68,11 +68,18 @@ TEST(DaemonNodePeer, NodeMavlinkAutopilotDecodesTheStreams) {
 
   const auto& sp_t = s["times_ms"]["SET_POSITION_TARGET_LOCAL_NED"];
   ASSERT_GE(sp_t.size(), 10u);
-  const double rate_hz = 1000.0 * static_cast<double>(sp_t.size() - 1) /
-                         (sp_t.back().get<double>() - sp_t.front().get<double>());
-  EXPECT_GE(rate_hz, 2.0);
-  EXPECT_NEAR(rate_hz, 10.0, 2.0);
+  // As received: above PX4's 2 Hz offboard threshold. The stream's own rate from the daemon's
+  // time_boot_ms stamps, since arrival times bunch when a loaded machine holds the receiver up
+  // (12 Hz measured that way in a CI run).
+  const double received_hz = 1000.0 * static_cast<double>(sp_t.size() - 1) /
+                             (sp_t.back().get<double>() - sp_t.front().get<double>());
+  EXPECT_GE(received_hz, 2.0);
   const auto& sps = s["setpoints"];
+  ASSERT_EQ(sps.size(), sp_t.size());
+  const double sent_hz =
+      1000.0 * static_cast<double>(sps.size() - 1) /
+      (sps.back()["time_boot_ms"].get<double>() - sps.front()["time_boot_ms"].get<double>());
+  EXPECT_NEAR(sent_hz, 10.0, 1.5);
   double spread = 0.0;
   for (const auto& sp : sps) {
     EXPECT_EQ(sp["coordinate_frame"], 1);  // MAV_FRAME_LOCAL_NED
