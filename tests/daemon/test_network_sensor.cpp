@@ -129,6 +129,35 @@ TEST(NetworkSensor, RegisteredScansArriveWholeAndALostChunkDropsOnlyItsScan) {
   EXPECT_EQ(st.reassembler->scans_lost, 1u);  // scan 1, incomplete when scan 2 completed
 }
 
+// Poses handed to the sensor thread as the link thread hands them, oldest first.
+class PoseQueue {
+ public:
+  void push(const fc::VehiclePose& p) {
+    std::lock_guard lock(mutex_);
+    pending_.push_back(p);
+  }
+  PoseFeed feed() {
+    return [this](fc::VehiclePose& out) {
+      std::lock_guard lock(mutex_);
+      if (pending_.empty()) return false;
+      out = pending_.front();
+      pending_.erase(pending_.begin());
+      return true;
+    };
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<fc::VehiclePose> pending_;
+};
+
+DaemonConfig vlp16Config() {
+  DaemonConfig config;
+  config.sensor = "vlp16";
+  config.sensor_input.bind = "127.0.0.1:0";
+  return config;
+}
+
 // A closed 20 × 12 × 6 m room centred on the origin.
 VoxelWorld closedRoom() {
   VoxelWorld world(Eigen::Vector3d(-10, -6, -3), Eigen::Vector3i(100, 60, 30), 0.2, false);
@@ -150,23 +179,13 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
   const Eigen::Vector3d at(3.0, -1.0, 0.5);
   const double yaw = 0.9;
 
-  DaemonConfig config;
-  config.sensor = "vlp16";
-  config.sensor_input.bind = "127.0.0.1:0";
+  const DaemonConfig config = vlp16Config();
   rt::SteadyClock clock;
   rt::DeadlineMonitor monitor(clock, monitorConfig());
   CapturePipeline pipeline;
   // The autopilot's poses: stamped when they "arrive", as the link thread stamps them.
-  std::mutex pose_mutex;
-  std::vector<fc::VehiclePose> pending;
-  PoseFeed feed = [&](fc::VehiclePose& out) {
-    std::lock_guard lock(pose_mutex);
-    if (pending.empty()) return false;
-    out = pending.front();
-    pending.erase(pending.begin());
-    return true;
-  };
-  NetworkSensor sensor(config, clock, monitor, pipeline, feed, quietLogger(), clock.now());
+  PoseQueue poses;
+  NetworkSensor sensor(config, clock, monitor, pipeline, poses.feed(), quietLogger(), clock.now());
   sensor.start();
 
   fc::UdpSocket sender("127.0.0.1:0");
@@ -179,14 +198,13 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
     std::this_thread::sleep_until(begin + std::chrono::duration_cast<std::chrono::nanoseconds>(
                                               std::chrono::duration<double>(t)));
     {
-      std::lock_guard lock(pose_mutex);
       fc::VehiclePose p;
       p.position_enu = at;
       p.yaw_enu = yaw;
       p.has_yaw = true;
       p.orientation_enu = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
       p.received = clock.now();
-      pending.push_back(p);
+      poses.push(p);
     }
     emulator.advance(world, nullptr, at, yaw, t, [&](std::span<const std::uint8_t> bytes) {
       ASSERT_EQ(sender.sendTo(bytes, sensor.localAddress()).status, fc::IoStatus::kOk);
@@ -224,22 +242,12 @@ TEST(NetworkSensor, PosesArePlacedAtTheAutopilotsStampsNotWhenTheyArrive) {
   constexpr double kSensorMinusSim = 1234.5;  // s
   constexpr double kAutopilotMinusSim = 77.0;  // s
 
-  DaemonConfig config;
-  config.sensor = "vlp16";
-  config.sensor_input.bind = "127.0.0.1:0";
+  const DaemonConfig config = vlp16Config();
   rt::SteadyClock clock;
   rt::DeadlineMonitor monitor(clock, monitorConfig());
   CapturePipeline pipeline;
-  std::mutex pose_mutex;
-  std::vector<fc::VehiclePose> pending;
-  PoseFeed feed = [&](fc::VehiclePose& out) {
-    std::lock_guard lock(pose_mutex);
-    if (pending.empty()) return false;
-    out = pending.front();
-    pending.erase(pending.begin());
-    return true;
-  };
-  NetworkSensor sensor(config, clock, monitor, pipeline, feed, quietLogger(), clock.now());
+  PoseQueue poses;
+  NetworkSensor sensor(config, clock, monitor, pipeline, poses.feed(), quietLogger(), clock.now());
   sensor.start();
 
   fc::UdpSocket sender("127.0.0.1:0");
@@ -261,10 +269,9 @@ TEST(NetworkSensor, PosesArePlacedAtTheAutopilotsStampsNotWhenTheyArrive) {
     p.fc_time_us = static_cast<std::uint64_t>(std::llround((t + kAutopilotMinusSim) * 1e6));
     held.push_back(p);
     if (tick % 8 == 0) {
-      std::lock_guard lock(pose_mutex);
       for (fc::VehiclePose& h : held) {
         h.received = clock.now();
-        pending.push_back(h);
+        poses.push(h);
       }
       held.clear();
     }
