@@ -158,6 +158,22 @@ DaemonConfig vlp16Config() {
   return config;
 }
 
+// A VLP-16 network sensor, started, with its pose feed and a socket that sends it packets.
+struct Vlp16Rig {
+  const DaemonConfig config = vlp16Config();
+  rt::SteadyClock clock;
+  rt::DeadlineMonitor monitor{clock, monitorConfig()};
+  CapturePipeline pipeline;
+  PoseQueue poses;
+  fc::UdpSocket sender{"127.0.0.1:0"};
+  NetworkSensor sensor{config, clock, monitor, pipeline, poses.feed(), quietLogger(), clock.now()};
+
+  Vlp16Rig() { sensor.start(); }
+  void send(std::span<const std::uint8_t> bytes) {
+    ASSERT_EQ(sender.sendTo(bytes, sensor.localAddress()).status, fc::IoStatus::kOk);
+  }
+};
+
 // A closed 20 × 12 × 6 m room centred on the origin.
 VoxelWorld closedRoom() {
   VoxelWorld world(Eigen::Vector3d(-10, -6, -3), Eigen::Vector3i(100, 60, 30), 0.2, false);
@@ -179,16 +195,12 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
   const Eigen::Vector3d at(3.0, -1.0, 0.5);
   const double yaw = 0.9;
 
-  const DaemonConfig config = vlp16Config();
-  rt::SteadyClock clock;
-  rt::DeadlineMonitor monitor(clock, monitorConfig());
-  CapturePipeline pipeline;
-  // The autopilot's poses: stamped when they "arrive", as the link thread stamps them.
-  PoseQueue poses;
-  NetworkSensor sensor(config, clock, monitor, pipeline, poses.feed(), quietLogger(), clock.now());
-  sensor.start();
-
-  fc::UdpSocket sender("127.0.0.1:0");
+  // The autopilot's poses are stamped when they "arrive", as the link thread stamps them.
+  Vlp16Rig rig;
+  rt::SteadyClock& clock = rig.clock;
+  CapturePipeline& pipeline = rig.pipeline;
+  PoseQueue& poses = rig.poses;
+  NetworkSensor& sensor = rig.sensor;
   LidarParams lidar;
   hil::Vlp16Emulator emulator(lidar, 1234.5);
   const auto begin = std::chrono::steady_clock::now();
@@ -207,7 +219,7 @@ TEST(NetworkSensor, Vlp16RotationsArePlacedWithTheAutopilotPoses) {
       poses.push(p);
     }
     emulator.advance(world, nullptr, at, yaw, t, [&](std::span<const std::uint8_t> bytes) {
-      ASSERT_EQ(sender.sendTo(bytes, sensor.localAddress()).status, fc::IoStatus::kOk);
+      rig.send(bytes);
     });
     t += 0.01;
   }
@@ -242,15 +254,11 @@ TEST(NetworkSensor, PosesArePlacedAtTheAutopilotsStampsNotWhenTheyArrive) {
   constexpr double kSensorMinusSim = 1234.5;  // s
   constexpr double kAutopilotMinusSim = 77.0;  // s
 
-  const DaemonConfig config = vlp16Config();
-  rt::SteadyClock clock;
-  rt::DeadlineMonitor monitor(clock, monitorConfig());
-  CapturePipeline pipeline;
-  PoseQueue poses;
-  NetworkSensor sensor(config, clock, monitor, pipeline, poses.feed(), quietLogger(), clock.now());
-  sensor.start();
-
-  fc::UdpSocket sender("127.0.0.1:0");
+  Vlp16Rig rig;
+  rt::SteadyClock& clock = rig.clock;
+  CapturePipeline& pipeline = rig.pipeline;
+  PoseQueue& poses = rig.poses;
+  NetworkSensor& sensor = rig.sensor;
   LidarParams lidar;
   // The VLP-16's own 0.2°, at which the packets' timing is the real one (coarser, the emulator
   // stamps each packet a few ms before its last firing and the sensor clock lags by that).
@@ -276,7 +284,7 @@ TEST(NetworkSensor, PosesArePlacedAtTheAutopilotsStampsNotWhenTheyArrive) {
       held.clear();
     }
     emulator.advance(world, nullptr, positionAt(t), 0.0, t, [&](std::span<const std::uint8_t> bytes) {
-      ASSERT_EQ(sender.sendTo(bytes, sensor.localAddress()).status, fc::IoStatus::kOk);
+      rig.send(bytes);
     });
   }
   ASSERT_TRUE(eventually([&] { return pipeline.scans().size() >= 6; }));

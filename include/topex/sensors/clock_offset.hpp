@@ -3,6 +3,7 @@
 // stamped messages as they arrive. No clocks: both times come in as arguments.
 
 #include <algorithm>
+#include <cassert>
 #include <optional>
 
 namespace topex::sensors {
@@ -37,7 +38,10 @@ class ClockOffset {
     return known_ ? std::optional<double>(offset_) : std::nullopt;
   }
   // `remote_s` in local seconds; only once there is an estimate.
-  double toLocal(double remote_s) const noexcept { return remote_s + offset_; }
+  double toLocal(double remote_s) const noexcept {
+    assert(known_);
+    return remote_s + offset_;
+  }
 
  private:
   double drift_allowance_ = 1e-4;  // 100 ppm: the drift between a free-running clock and ours
